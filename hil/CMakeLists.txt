@@ -1,0 +1,1 @@
+# hil/ — filled in by the host-side work
