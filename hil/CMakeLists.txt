@@ -1,1 +1,15 @@
-# hil/ — filled in by the host-side work
+# hil/: host side of the bus - ByteLink (serial port / pty), BusMaster (Dynamixel 1.0 transactions)
+# and the `dxl` bench tool. Depends on protocols/, Boost (header-only Asio), CLI11 and Threads only;
+# never on sim/ or controller/.
+add_library(darwin_hil STATIC
+  src/byte_link.cpp
+  src/termios2.cpp
+  src/serial_link.cpp
+  src/bus_master.cpp)
+target_include_directories(darwin_hil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(darwin_hil PUBLIC darwin_protocols Threads::Threads PRIVATE Boost::boost)
+target_compile_features(darwin_hil PUBLIC cxx_std_20)
+set_target_properties(darwin_hil PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_executable(dxl tools/dxl.cpp)
+target_link_libraries(dxl PRIVATE darwin_hil CLI11::CLI11)

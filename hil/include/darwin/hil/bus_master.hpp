@@ -81,6 +81,8 @@ struct TxResult {
   int attempts = 0;
   std::chrono::microseconds timeout{0};  // per-attempt deadline used
   std::chrono::microseconds elapsed{0};  // whole call, all attempts
+  protocols::DropReason corrupt_reason = protocols::DropReason::BadChecksum;  // for Corrupt
+  std::uint16_t answered = 0, expected = 0;  // BULK_READ: replies received / listed devices
   LinkStatus link = LinkStatus::Ok;
   std::string link_message;   // filled only for LinkError
 
@@ -211,12 +213,13 @@ class BusMaster {
   std::chrono::microseconds timeout_for(std::size_t tx_bytes, std::size_t rx_bytes, std::size_t replies) const;
 
  private:
-  struct Expect;
-  TxResult unicast(std::uint8_t id, std::uint8_t instruction, std::size_t reply_data,
-                   std::span<std::uint8_t> out);
+  TxResult unicast(std::uint8_t id, std::uint8_t instruction, std::span<std::uint8_t> out);
   TxResult broadcast(std::uint8_t id, std::uint8_t instruction);
-  bool transmit(TxResult& result, std::chrono::steady_clock::time_point deadline_base);
-  void note_link_error(TxResult& result, const LinkResult& link);
+  bool send(TxResult& result);
+  void wait_reply(TxResult& result, std::span<std::uint8_t> out,
+                  std::chrono::steady_clock::time_point deadline);
+  void run_bulk(BulkRead& plan, TxResult& result, std::chrono::steady_clock::time_point deadline);
+  void link_failed(TxResult& result, const LinkResult& link);
 
   ByteLink& link_;
   BusMasterConfig config_;
