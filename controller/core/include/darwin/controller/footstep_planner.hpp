@@ -1,0 +1,144 @@
+#pragma once
+// Footstep planner (paper 2.1). A walk frame W (the paper's reference point / CoM path frame)
+// advances by command * step period on every step; the swing foot lands at W (+) (0, +-d, 0).
+// Lateral and turning components are applied, doubled, only on steps whose swing foot is on the
+// side of the motion (left foot for +vy / +yaw rate), and the other foot merely realigns: average
+// speed is unchanged and the feet never close inside the nominal separation 2d.
+//
+// Timeline of a walk started at t0 (all times absolute, seconds):
+//   [t0, t0 + initial_shift)      double support, ZMP midpoint -> first stance foot (paper S_0)
+//   then per step i:  [liftoff, touchdown) single support, [touchdown, end) double support
+//   a stop adds a closing step that lands the swing foot beside the stance foot; its double
+//   support lasts final_shift and ends standing (ZMP back at the midpoint).
+// Steps that have lifted off are committed; a changed command replans only later steps.
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "darwin/controller/result.hpp"
+#include "darwin/controller/types.hpp"
+
+namespace darwin::controller {
+
+struct StepTiming {
+  double single_support = 0.24;  // T_ss
+  double double_support = 0.06;  // T_ds between steps
+  double period() const { return single_support + double_support; }
+};
+
+// Per-step limits on the walk-frame increment (what the swing foot gains relative to the nominal
+// side-by-side placement). Lateral and turn apply to the leading (outward-moving) foot.
+struct StepLimits {
+  double max_forward = 0.08;    // m per step
+  double max_backward = 0.05;   // m per step
+  double max_lateral = 0.04;    // m per leading step (= 2 |vy| T_step)
+  double max_turn = 0.35;       // rad per leading step (= 2 |yaw rate| T_step)
+};
+
+struct FootstepPlannerParams {
+  StepTiming timing;
+  double half_separation = 0.042;        // d: lateral distance of each foot from W (hip 0.037 + 0.005)
+  double initial_shift_duration = 0.4;   // S_0 initialisation period (double support)
+  double final_shift_duration = 0.4;     // last double support, back to the midpoint
+  StepLimits limits;
+  double plan_ahead = 2.0;               // steps are kept planned to now + plan_ahead (>= preview)
+  double retain = 0.5;                   // finished steps kept this long for queries in the past
+};
+std::string validate(const FootstepPlannerParams& p);  // empty when valid
+
+struct WalkCommand {
+  double vx = 0;         // m/s, in the walk frame
+  double vy = 0;         // m/s, + = left
+  double yaw_rate = 0;   // rad/s, + = counter-clockwise
+  bool walk = false;     // false: finish the committed step, close the feet, stand
+  bool operator==(const WalkCommand&) const = default;
+};
+
+// The paper's step vector c = [T_ss, T_ds, S, theta]: timing, walk-frame advance per step S and
+// its direction theta in the walk frame.
+struct StepVector {
+  double single_support = 0;
+  double double_support = 0;
+  double length = 0;
+  double direction = 0;
+};
+// Command that produces the step vector c (with yaw_per_step rad of turning per step).
+WalkCommand walk_command_from(const StepVector& c, double yaw_per_step = 0.0);
+
+struct CommandStatus {
+  bool forward_clamped = false;
+  bool lateral_clamped = false;
+  bool turn_clamped = false;
+  bool invalid = false;  // non-finite command: ignored, the previous command stays in force
+  bool any() const { return forward_clamped || lateral_clamped || turn_clamped || invalid; }
+};
+
+enum class Support { Both, Left, Right };
+inline Support support_of(Foot f) { return f == Foot::Left ? Support::Left : Support::Right; }
+
+struct Footstep {
+  int index = 0;            // 1, 2, ... within one walk
+  Foot swing = Foot::Right;
+  Pose2D from;              // swing foot at lift-off
+  Pose2D to;                // swing foot at touch-down
+  Pose2D stance;            // the other foot, fixed during the step
+  Pose2D walk_frame;        // W after this step
+  double t_liftoff = 0;
+  double t_touchdown = 0;
+  double t_end = 0;         // end of the double support that follows touch-down
+  bool first = false;       // preceded by the initial shift (from t_liftoff - initial_shift)
+  bool closing = false;     // lands beside the stance foot; the walk ends at t_end
+  CommandStatus status;     // clamping applied when this step was planned
+  StepVector c;             // the realised paper c of this step
+};
+
+enum class GaitPhase { Standing, DoubleSupport, SingleSupport };
+const char* to_string(GaitPhase p);
+
+struct GaitSample {
+  GaitPhase phase = GaitPhase::Standing;
+  Support from = Support::Both;  // ZMP support at the start of the phase
+  Support to = Support::Both;    // ... and at its end (equal to `from` in single support)
+  Pose2D left, right;            // landed feet; in single support the swing foot is at lift-off
+  const Footstep* step = nullptr;  // SS: executing step; DS: step that just landed or, for the
+                                   // initial shift, the first step; null when standing
+  double elapsed = 0;            // time into the phase
+  double duration = 0;           // phase length (0 when standing)
+  bool beyond_plan = false;      // t is past the planned steps while walking (plan_ahead too short)
+  double fraction() const { return duration > 0 ? elapsed / duration : 0.0; }
+};
+
+class FootstepPlanner {
+ public:
+  static Result<FootstepPlanner> create(const FootstepPlannerParams& params);
+
+  const FootstepPlannerParams& params() const { return params_; }
+
+  // Standing with the feet at walk_frame (+) (0, +-d, 0); forgets all steps.
+  void reset(const Pose2D& walk_frame = {});
+
+  // Per tick. Applies a changed command to steps not yet lifted off, starts or stops walks,
+  // drops old steps and keeps the plan filled to now + plan_ahead. Reports clamping.
+  CommandStatus update(double now, const WalkCommand& command);
+
+  // Gait state at time t (t should be >= now - retain). `hint` speeds up monotone sweeps.
+  GaitSample sample(double t, std::size_t* hint = nullptr) const;
+
+  const std::vector<Footstep>& steps() const { return steps_; }
+  const WalkCommand& command() const { return command_; }
+  bool walking() const { return !steps_.empty(); }
+
+ private:
+  Footstep next_step(const Footstep* prev, double t_begin, bool closing,
+                     const Foot* forced_swing) const;
+  CommandStatus evaluate(const WalkCommand& c) const;
+  void replan(double now);
+
+  FootstepPlannerParams params_;
+  std::vector<Footstep> steps_;
+  Pose2D rest_left_, rest_right_;  // feet before steps_.front() (or now, when no steps)
+  WalkCommand command_;
+  CommandStatus status_;
+};
+
+}  // namespace darwin::controller

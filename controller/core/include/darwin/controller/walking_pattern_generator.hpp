@@ -1,0 +1,101 @@
+#pragma once
+// One tick of the walking pattern generator (paper Fig. 1 without the fuzzy supervisor):
+// command -> footstep plan -> ZMP reference -> preview control (x and y) -> COM, swing foot,
+// torso pose -> leg IK -> 12 joint angles. Plain structs in and out, so a robot I/O layer can call
+// tick() every period and a supervisory layer can feed u_s. No allocation or exceptions per tick.
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "darwin/controller/footstep_planner.hpp"
+#include "darwin/controller/leg_kinematics.hpp"
+#include "darwin/controller/preview_control.hpp"
+#include "darwin/controller/result.hpp"
+#include "darwin/controller/swing_trajectory.hpp"
+#include "darwin/controller/zmp_reference.hpp"
+
+namespace darwin::controller {
+
+struct PatternGeneratorParams {
+  PreviewParams preview;            // z_c, T, horizon, Q, R
+  FootstepPlannerParams planner;    // plan_ahead is raised to cover the preview if needed
+  ZmpReferenceParams zmp;
+  SwingParams swing;
+  LegGeometry leg;
+  LimitSource limits = LimitSource::Intersection;
+  // Whole-body COM in the torso frame. The default is the darwin-op-model.md mass data (Webots
+  // torso COM) in the default crouch; with the ROBOTIS CAD torso COM it is about (-0.006, 0, -0.109).
+  // The torso height follows as z_c - com_offset.z (upright torso): 0.323 m, hip at 0.2008 m.
+  Eigen::Vector3d com_offset{-0.016, 0.0, -0.123};
+  double torso_pitch = 0.0;         // constant forward lean of the torso (rad)
+  // Construction-time reach check: the feet at +-(max step / 2 + reach_margin) from the COM,
+  // at +-max_turn/2 and at the lift height must all be solvable within the joint limits.
+  double reach_margin = 0.02;
+};
+
+struct TickInput {
+  WalkCommand command;
+  Eigen::Vector2d u_s = Eigen::Vector2d::Zero();  // supervisory term per axis (x, y), eq. 11
+};
+
+enum class TickStatus { Ok, IkFailed, PlanTooShort };
+const char* to_string(TickStatus s);
+
+struct TickOutput {
+  TickStatus status = TickStatus::Ok;
+  IkStatus ik_left = IkStatus::Ok;
+  IkStatus ik_right = IkStatus::Ok;
+  CommandStatus command_status;
+
+  std::int64_t tick = 0;
+  double time = 0;                       // tick * T
+  GaitPhase phase = GaitPhase::Standing;
+  Support support = Support::Both;       // ZMP support the phase ends on
+
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();            // world; z = z_c
+  Eigen::Vector3d com_velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d com_acceleration = Eigen::Vector3d::Zero();
+  Eigen::Vector2d com_jerk = Eigen::Vector2d::Zero();        // u(k) applied after this tick
+  Eigen::Vector2d zmp_reference = Eigen::Vector2d::Zero();   // p_ref(k)
+  Eigen::Vector2d zmp_model = Eigen::Vector2d::Zero();       // C x(k), cart-table ZMP
+
+  FootState left_foot, right_foot;                           // world
+  Eigen::Isometry3d torso = Eigen::Isometry3d::Identity();   // torso frame in world
+
+  LegAngles left_leg{}, right_leg{};     // IK convention; held at the last valid value on failure
+  std::array<double, 12> servo_angles{}; // servo convention (rad), servo IDs 7..18 in order
+};
+
+class WalkingPatternGenerator {
+ public:
+  // Validates every part, solves the DARE, and checks that the standing pose and the extreme
+  // steps allowed by the limits are reachable by the legs.
+  static Result<WalkingPatternGenerator> create(const PatternGeneratorParams& params);
+
+  // Standing at rest, feet at walk_frame (+) (0, +-d), COM above their midpoint; tick 0.
+  void reset(const Pose2D& walk_frame = {});
+
+  TickOutput tick(const TickInput& input);
+
+  const PatternGeneratorParams& params() const { return params_; }
+  const PreviewController& preview() const { return preview_; }
+  const FootstepPlanner& planner() const { return planner_; }
+  double period() const { return params_.preview.model.period; }
+  std::int64_t next_tick() const { return tick_; }
+
+ private:
+  // Torso pose for a COM position and torso yaw.
+  Eigen::Isometry3d torso_pose(const Eigen::Vector2d& com_xy, double yaw) const;
+
+  PatternGeneratorParams params_;
+  PreviewController preview_;
+  FootstepPlanner planner_;
+  LegJointLimits limits_;
+  PreviewAxisState axis_x_, axis_y_;
+  std::vector<double> ref_x_, ref_y_;
+  std::int64_t tick_ = 0;
+  LegAngles last_left_{}, last_right_{};
+};
+
+}  // namespace darwin::controller

@@ -1,0 +1,187 @@
+#include "darwin/controller/walking_pattern_generator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace darwin::controller {
+namespace {
+
+Eigen::Isometry3d foot_pose(const FootState& f) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(f.yaw, Eigen::Vector3d::UnitZ()).matrix();
+  T.translation() = f.position;
+  return T;
+}
+
+std::string fmt(const char* f, double a, double b = 0, double c = 0) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, f, a, b, c);
+  return buf;
+}
+
+}  // namespace
+
+const char* to_string(TickStatus s) {
+  switch (s) {
+    case TickStatus::Ok: return "ok";
+    case TickStatus::IkFailed: return "leg IK failed (joint angles held)";
+    case TickStatus::PlanTooShort: return "footstep plan shorter than the preview horizon";
+  }
+  return "?";
+}
+
+Eigen::Isometry3d WalkingPatternGenerator::torso_pose(const Eigen::Vector2d& com, double yaw) const {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(params_.torso_pitch, Eigen::Vector3d::UnitY()))
+                   .matrix();
+  T.translation() = Eigen::Vector3d(com.x(), com.y(), params_.preview.model.com_height) -
+                    T.linear() * params_.com_offset;
+  return T;
+}
+
+Result<WalkingPatternGenerator> WalkingPatternGenerator::create(const PatternGeneratorParams& in) {
+  PatternGeneratorParams p = in;
+  for (const std::string& err : {validate(p.zmp), validate(p.swing), validate(p.leg)})
+    if (!err.empty()) return Error{err};
+  if (!p.com_offset.allFinite()) return Error{"pattern generator: com_offset must be finite"};
+  if (!std::isfinite(p.torso_pitch) || std::abs(p.torso_pitch) > 0.6)
+    return Error{"pattern generator: torso_pitch must be within +-0.6 rad"};
+  if (!std::isfinite(p.reach_margin) || p.reach_margin < 0)
+    return Error{"pattern generator: reach_margin must be >= 0"};
+
+  auto preview = PreviewController::create(p.preview);
+  if (!preview) return Error{preview.error()};
+  // The preview needs p_ref up to N*T ahead; keep one more step period planned than that.
+  p.planner.plan_ahead =
+      std::max(p.planner.plan_ahead, p.preview.horizon + 2 * p.planner.timing.period());
+  auto planner = FootstepPlanner::create(p.planner);
+  if (!planner) return Error{planner.error()};
+
+  WalkingPatternGenerator g;
+  g.params_ = p;
+  g.preview_ = std::move(*preview);
+  g.planner_ = std::move(*planner);
+  g.limits_ = LegJointLimits::from_reference(p.limits);
+  const std::size_t n = static_cast<std::size_t>(g.preview_.horizon_steps()) + 1;
+  g.ref_x_.assign(n, 0.0);
+  g.ref_y_.assign(n, 0.0);
+
+  // Reach check around a COM at the origin (upright walk frame).
+  const double d = p.planner.half_separation;
+  const auto& lim = p.planner.limits;
+  const double m = p.reach_margin;
+  const double reach_x = std::max(lim.max_forward, lim.max_backward) / 2 + m;
+  const Eigen::Isometry3d torso = g.torso_pose(Eigen::Vector2d::Zero(), 0.0);
+  struct Probe {
+    const char* what;
+    double x, y_out, z, yaw;
+  };
+  const Probe probes[] = {
+      {"standing", 0, 0, 0, 0},
+      {"max_forward/backward step", reach_x, 0, 0, 0},
+      {"max_forward/backward step", -reach_x, 0, 0, 0},
+      {"max_lateral step", 0, lim.max_lateral / 2 + m, 0, 0},
+      {"max_turn step", 0, 0, 0, lim.max_turn / 2},
+      {"max_turn step", 0, 0, 0, -lim.max_turn / 2},
+      {"swing lift height", 0, 0, p.swing.lift_height, 0},
+  };
+  for (const Probe& pr : probes) {
+    for (Foot f : {Foot::Left, Foot::Right}) {
+      FootState fs;
+      fs.position = {pr.x, side_sign(f) * (d + pr.y_out), pr.z};
+      fs.yaw = pr.yaw;
+      const IkResult ik = leg_inverse_kinematics(f, torso.inverse() * foot_pose(fs), p.leg, &g.limits_);
+      if (!ik.ok()) {
+        std::string msg = "pattern generator: ";
+        msg += pr.what;
+        msg += " unreachable for the ";
+        msg += to_string(f);
+        msg += " leg (";
+        msg += to_string(ik.status);
+        if (ik.status == IkStatus::JointLimit) {
+          msg += ": ";
+          msg += to_string(static_cast<LegJoint>(ik.joint));
+        }
+        msg += ")";
+        msg += fmt("; hip %.4f m above the sole with z_c %.3f m, com_offset.z %.3f m",
+                         p.preview.model.com_height - p.com_offset.z() + p.leg.hip_z,
+                         p.preview.model.com_height, p.com_offset.z());
+        return Error{msg};
+      }
+    }
+  }
+  g.reset();
+  return g;
+}
+
+void WalkingPatternGenerator::reset(const Pose2D& w) {
+  planner_.reset(w);
+  axis_x_ = preview_.rest_state(w.x);
+  axis_y_ = preview_.rest_state(w.y);
+  tick_ = 0;
+  const GaitSample g = planner_.sample(0.0);
+  const Eigen::Isometry3d torso = torso_pose({w.x, w.y}, w.yaw);
+  const auto l = leg_inverse_kinematics(Foot::Left, torso.inverse() * foot_pose(grounded(g.left)),
+                                        params_.leg, &limits_);
+  const auto r = leg_inverse_kinematics(Foot::Right, torso.inverse() * foot_pose(grounded(g.right)),
+                                        params_.leg, &limits_);
+  last_left_ = l.q;
+  last_right_ = r.q;
+}
+
+TickOutput WalkingPatternGenerator::tick(const TickInput& in) {
+  const double T = period();
+  const double t = static_cast<double>(tick_) * T;
+  TickOutput out;
+  out.tick = tick_;
+  out.time = t;
+  out.command_status = planner_.update(t, in.command);
+  const bool covered = sample_zmp_reference(planner_, params_.zmp, t, T, ref_x_, ref_y_);
+
+  const Eigen::Vector3d x = axis_x_.x, y = axis_y_.x;
+  const auto sx = preview_.step(axis_x_, ref_x_, in.u_s.x());
+  const auto sy = preview_.step(axis_y_, ref_y_, in.u_s.y());
+  // ref buffers are sized N + 1 at construction, so both steps always succeed.
+  const double zc = params_.preview.model.com_height;
+  out.com = {x(0), y(0), zc};
+  out.com_velocity = {x(1), y(1), 0};
+  out.com_acceleration = {x(2), y(2), 0};
+  out.com_jerk = {sx ? sx->jerk : 0.0, sy ? sy->jerk : 0.0};
+  out.zmp_reference = {ref_x_[0], ref_y_[0]};
+  out.zmp_model = {sx ? sx->zmp : 0.0, sy ? sy->zmp : 0.0};
+
+  const GaitSample g = planner_.sample(t);
+  out.phase = g.phase;
+  out.support = g.to;
+  out.left_foot = grounded(g.left);
+  out.right_foot = grounded(g.right);
+  if (g.phase == GaitPhase::SingleSupport && g.step) {
+    FootState& sw = g.step->swing == Foot::Left ? out.left_foot : out.right_foot;
+    sw = swing_foot(g.step->from, g.step->to, g.elapsed, g.duration, params_.swing);
+  }
+  const double yaw =
+      wrap_angle(out.left_foot.yaw + wrap_angle(out.right_foot.yaw - out.left_foot.yaw) / 2);
+  out.torso = torso_pose({x(0), y(0)}, yaw);
+  const Eigen::Isometry3d inv = out.torso.inverse();
+
+  const IkResult l =
+      leg_inverse_kinematics(Foot::Left, inv * foot_pose(out.left_foot), params_.leg, &limits_);
+  const IkResult r =
+      leg_inverse_kinematics(Foot::Right, inv * foot_pose(out.right_foot), params_.leg, &limits_);
+  out.ik_left = l.status;
+  out.ik_right = r.status;
+  if (l.ok()) last_left_ = l.q;
+  if (r.ok()) last_right_ = r.q;
+  out.left_leg = last_left_;
+  out.right_leg = last_right_;
+  out.servo_angles = to_servo_angles(last_left_, last_right_);
+
+  if (!covered) out.status = TickStatus::PlanTooShort;
+  if (!l.ok() || !r.ok()) out.status = TickStatus::IkFailed;
+  ++tick_;
+  return out;
+}
+
+}  // namespace darwin::controller
