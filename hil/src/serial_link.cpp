@@ -176,7 +176,10 @@ LinkResult configure_serial_line(int fd, std::uint32_t baud, const SerialOptions
   tio.c_cflag &= ~static_cast<tcflag_t>(CSIZE | PARENB | CSTOPB | CRTSCTS | HUPCL);
   tio.c_cflag |= CS8 | CLOCAL | CREAD;
   tio.c_iflag &= ~static_cast<tcflag_t>(IXON | IXOFF | IXANY);
-  tio.c_cc[VMIN] = 0;  // reads never wait inside the driver; poll() deadlines decide
+  // VMIN = 1, VTIME = 0: with O_NONBLOCK an empty queue reads as EAGAIN and only a hung-up line
+  // reads as 0 (EOF). (VMIN = 0 would make "no data" and "device gone" both read as 0.) Deadlines
+  // come from poll(), never from the tty driver.
+  tio.c_cc[VMIN] = 1;
   tio.c_cc[VTIME] = 0;
   const BaudConstant* standard = standard_baud(baud);
   if (standard) {

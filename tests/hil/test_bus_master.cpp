@@ -249,7 +249,7 @@ TEST_F(BusMasterTest, ReadReplyWithWrongLengthIsBadReply) {
 TEST_F(BusMasterTest, BroadcastAndSyncWriteWaitForNoReply) {
   peer.add_mx28(1);
   peer.add_mx28(2);
-  auto bus = make();
+  auto bus = make(2, 500ms);  // a master that waited for a reply would take >= 1 s for the two calls
   const auto t0 = std::chrono::steady_clock::now();
   auto r = bus.write_word(proto::kBroadcastId, proto::mx28::kMovingSpeed, 0);
   EXPECT_TRUE(r.ok());
@@ -259,7 +259,7 @@ TEST_F(BusMasterTest, BroadcastAndSyncWriteWaitForNoReply) {
   proto::write_word(data + 2, 2222);
   r = bus.sync_write(proto::mx28::kGoalPosition, 2, ids, data);
   EXPECT_TRUE(r.ok());
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, 15ms);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 250ms);
   ASSERT_TRUE(peer.wait_for_requests(2, 1s));
   EXPECT_EQ(peer.requests()[0], (Bytes{0xFF, 0xFF, 0xFE, 0x05, 0x03, 0x20, 0x00, 0x00, 0xD9}));
   std::this_thread::sleep_for(10ms);

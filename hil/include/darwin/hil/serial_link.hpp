@@ -5,7 +5,8 @@
 //
 // Line set-up (configure_serial_line, reference dynamixel-cm730-mx28.md §9):
 //   * termios raw: cfmakeraw, CS8, no parity, 1 stop bit, CLOCAL | CREAD, no flow control,
-//     VMIN = 0 / VTIME = 0 (reads are driven by poll deadlines, never by the tty driver).
+//     VMIN = 1 / VTIME = 0 on an O_NONBLOCK fd: an empty queue reads as EAGAIN, a hung-up line as
+//     EOF; deadlines come from poll(), never from the tty driver.
 //   * Baud: the standard Bxxxx constant when one matches exactly (B1000000 for 1 Mbps), otherwise
 //     termios2 / BOTHER (TCSETS2) for non-standard rates such as 2,000,000/(n+1). On a pty the rate
 //     is accepted as nominal: ioctls a pty does not implement are tolerated (ENOTTY / EINVAL).
