@@ -1,0 +1,13 @@
+# darwin_sim_ode: the DARwIn-OP as an ODE rigid-body plant behind darwin::sim::Plant.
+add_library(darwin_sim_ode
+  src/model.cpp
+  src/mx28.cpp
+  src/scenario.cpp
+  src/ode_plant.cpp
+  src/ground_truth_log.cpp)
+target_include_directories(darwin_sim_ode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(darwin_sim_ode
+  PUBLIC darwin_sim_plant_api Eigen3::Eigen
+  PRIVATE PkgConfig::ODE PkgConfig::URDFDOM yaml-cpp)
+target_compile_definitions(darwin_sim_ode PRIVATE
+  DARWIN_SIM_ODE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")

@@ -1,0 +1,73 @@
+// bench_sim_ode: cost of one physics step of the ODE DARwIn-OP and the real-time factor, standing
+// and during a sideways push, at the default 1 ms step. Google Benchmark; the counters are
+//   us_per_step  - wall-clock microseconds per physics step
+//   realtime_x   - simulated seconds per wall-clock second
+// Extra variants vary the QuickStep iteration count.
+#include <benchmark/benchmark.h>
+
+#include <string>
+
+#include "darwin/sim/ode/ode_plant.hpp"
+
+using namespace darwin::sim::ode;
+
+namespace {
+
+OdePlantConfig config(const std::string& scenario, int iterations) {
+  OdePlantConfig c;
+  c.scenario_path = default_assets_dir() + "/scenarios/" + scenario;
+  c.quickstep_iterations = iterations;
+  return c;
+}
+
+void run(benchmark::State& state, const std::string& scenario, double from_s, bool repeat_push) {
+  std::string err;
+  const int iterations = static_cast<int>(state.range(0));
+  auto plant = make_ode_plant(config(scenario, iterations), &err);
+  if (!plant) {
+    state.SkipWithError(err.c_str());
+    return;
+  }
+  plant->advance(from_s);
+  const double h = plant->config().step_s;
+  std::int64_t steps = 0;
+  int k = 0;
+  for (auto _ : state) {
+    // a push every 0.5 s keeps the "during a push" case pushed and moving the whole time
+    if (repeat_push && (k++ % 500) == 0) plant->push({0.0, 8.0, 0.0}, {-0.05, 0.0, -0.08}, 0.1);
+    plant->advance(h);
+    ++steps;
+  }
+  const double total = static_cast<double>(steps);
+  state.counters["s_per_step"] = benchmark::Counter(total, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["realtime_x"] = benchmark::Counter(total * h, benchmark::Counter::kIsRate);
+  state.counters["fallen"] = plant->fallen() ? 1 : 0;
+}
+
+void BM_Stand(benchmark::State& s) { run(s, "stand.yaml", 0.0, false); }
+void BM_NoSelf(benchmark::State& state) {
+  std::string err;
+  auto c = config("stand.yaml", 20); c.contact.self_collision = false;
+  auto plant = make_ode_plant(c, &err);
+  for (auto _ : state) plant->advance(0.001);
+}
+void BM_NoFric(benchmark::State& state) {
+  std::string err;
+  auto c = config("stand.yaml", 20); c.servo.coulomb_friction = 0;
+  auto plant = make_ode_plant(c, &err);
+  for (auto _ : state) plant->advance(0.001);
+}
+void BM_NoFricNoSelf(benchmark::State& state) {
+  std::string err;
+  auto c = config("stand.yaml", 20); c.servo.coulomb_friction = 0; c.contact.self_collision = false;
+  auto plant = make_ode_plant(c, &err);
+  for (auto _ : state) plant->advance(0.001);
+}
+BENCHMARK(BM_NoSelf); BENCHMARK(BM_NoFric); BENCHMARK(BM_NoFricNoSelf);
+void BM_Push(benchmark::State& s) { run(s, "push-sideways.yaml", 1.45, true); }
+
+}  // namespace
+
+BENCHMARK(BM_Stand)->Arg(20)->Arg(10)->Arg(30)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_Push)->Arg(20)->Arg(10)->Arg(30)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK_MAIN();
