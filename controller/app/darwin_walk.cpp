@@ -1,0 +1,333 @@
+// darwin-walk: the paper's walking controller, driving a DARwIn-OP over a Dynamixel 1.0 bus (the real
+// CM730 or darwin-sim; the same code for both). See controller/README.md for the options.
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "csv_log.hpp"
+#include "darwin/controller/io/dxl_robot.hpp"
+#include "darwin/controller/walking_pattern_generator.hpp"
+#include "darwin/hil/bus_master.hpp"
+#include "darwin/hil/serial_link.hpp"
+#include "state_estimator.hpp"
+#include "tick_clock.hpp"
+#include "walk_config.hpp"
+
+namespace {
+
+using namespace darwin;
+using namespace darwin::controller;
+namespace p = darwin::protocols;
+
+// Exit codes, documented in controller/README.md.
+constexpr int kExitOk = 0, kExitUsage = 2, kExitPort = 3, kExitRobot = 4, kExitFell = 5, kExitBus = 6;
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop = true; }
+
+int fail(int code, const std::string& message) {
+  std::fprintf(stderr, "darwin-walk: %s\n", message.c_str());
+  return code;
+}
+
+struct WalkSegment {
+  WalkCommand command;
+  double duration = 0;
+};
+
+// "VX,VY,WZ" or "VX,VY,WZ@SECONDS".
+std::optional<WalkSegment> parse_segment(const std::string& text, double default_duration, std::string& error) {
+  WalkSegment seg;
+  std::string values = text;
+  seg.duration = default_duration;
+  if (const auto at = text.find('@'); at != std::string::npos) {
+    values = text.substr(0, at);
+    try {
+      std::size_t used = 0;
+      seg.duration = std::stod(text.substr(at + 1), &used);
+      if (used != text.size() - at - 1) throw std::invalid_argument("trailing");
+    } catch (const std::exception&) {
+      error = "--walk '" + text + "': the duration after @ must be a number of seconds";
+      return std::nullopt;
+    }
+  }
+  double v[3];
+  std::size_t pos = 0;
+  for (int i = 0; i < 3; ++i) {
+    const std::size_t comma = values.find(',', pos);
+    const std::string field = values.substr(pos, i < 2 ? comma - pos : std::string::npos);
+    try {
+      std::size_t used = 0;
+      v[i] = std::stod(field, &used);
+      if (used != field.size() || !std::isfinite(v[i])) throw std::invalid_argument("bad");
+    } catch (const std::exception&) {
+      error = "--walk '" + text + "': expected VX,VY,WZ (m/s, m/s, rad/s), e.g. 0.1,0,0@10";
+      return std::nullopt;
+    }
+    if (i < 2 && comma == std::string::npos) {
+      error = "--walk '" + text + "': expected three comma-separated values VX,VY,WZ";
+      return std::nullopt;
+    }
+    pos = comma + 1;
+  }
+  if (!(seg.duration > 0)) {
+    error = "--walk '" + text + "': duration must be positive";
+    return std::nullopt;
+  }
+  seg.command = {v[0], v[1], v[2], v[0] != 0 || v[1] != 0 || v[2] != 0};
+  return seg;
+}
+
+// Refuses commands the planner would have to clamp: the user asked for something the robot cannot do.
+std::string check_reachable(const WalkCommand& c, const PatternGeneratorParams& g) {
+  const auto& lim = g.planner.limits;
+  const double t = g.planner.timing.period();
+  char buf[256];
+  if (c.vx * t > lim.max_forward + 1e-12 || -c.vx * t > lim.max_backward + 1e-12) {
+    std::snprintf(buf, sizeof buf, "walk command vx = %.3f m/s needs %.3f m steps; the configured limit is %.3f m (step.max_%s)",
+                  c.vx, std::abs(c.vx) * t, c.vx > 0 ? lim.max_forward : lim.max_backward, c.vx > 0 ? "forward" : "backward");
+    return buf;
+  }
+  if (2 * std::abs(c.vy) * t > lim.max_lateral + 1e-12) {
+    std::snprintf(buf, sizeof buf, "walk command vy = %.3f m/s needs %.3f m side steps; the configured limit is %.3f m (step.max_lateral)",
+                  c.vy, 2 * std::abs(c.vy) * t, lim.max_lateral);
+    return buf;
+  }
+  if (2 * std::abs(c.yaw_rate) * t > lim.max_turn + 1e-12) {
+    std::snprintf(buf, sizeof buf, "walk command yaw rate = %.3f rad/s needs %.1f deg turns per step; the configured limit is %.1f deg (step.max_turn_deg)",
+                  c.yaw_rate, 2 * std::abs(c.yaw_rate) * t * 180 / std::numbers::pi, lim.max_turn * 180 / std::numbers::pi);
+    return buf;
+  }
+  return {};
+}
+
+struct Gains {
+  std::uint8_t p, i, d;
+};
+
+io::JointTargets make_targets(const app::WalkConfig& cfg, const std::array<double, io::kJoints>& pose) {
+  io::JointTargets t;
+  t.position_rad = pose;
+  for (int i = 0; i < io::kJoints; ++i) {
+    const int id = i + 1;
+    const bool leg = id >= 7 && id <= 18;
+    const bool head = id >= 19;
+    const Gains g = leg ? Gains{cfg.leg_p_gain, cfg.leg_i_gain, cfg.leg_d_gain}
+                        : Gains{head ? cfg.head_p_gain : cfg.arm_p_gain, 0, 0};
+    t.p_gain[i] = g.p, t.i_gain[i] = g.i, t.d_gain[i] = g.d;
+  }
+  return t;
+}
+
+// Whole-robot pose (servo angles by ID) for a pattern-generator output.
+std::array<double, io::kJoints> full_pose(const app::WalkConfig& cfg, const TickOutput& out) {
+  std::array<double, io::kJoints> pose = cfg.upper_body_pose_rad;
+  for (int k = 0; k < 12; ++k) pose[6 + k] = out.servo_angles[k];
+  return pose;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App cli{"darwin-walk: ZMP preview-control walking for the DARwIn-OP over a Dynamixel 1.0 bus"};
+  std::string port, config_path, log_path, clock_name = "realtime";
+  std::vector<std::string> walk_args;
+  double duration = 10.0;
+  std::uint32_t baud = 1'000'000;
+  bool print_gains = false;
+  cli.add_option("--port", port, "serial port or pseudo-tty of the CM730 (or darwin-sim)");
+  cli.add_option("--baud", baud, "line rate in bit/s")->check(CLI::Range(9600u, 4'500'000u));
+  cli.add_option("--config", config_path, "YAML configuration (see assets/controller/default.yaml)")->check(CLI::ExistingFile);
+  cli.add_option("--walk", walk_args, "walk command VX,VY,WZ[@SECONDS] (m/s, m/s, rad/s); repeat for a sequence");
+  cli.add_option("--duration", duration, "seconds for a --walk without @SECONDS (default 10)")->check(CLI::PositiveNumber);
+  cli.add_option("--log", log_path, "controller CSV log, flushed every tick");
+  cli.add_option("--clock", clock_name, "realtime (default; absolute-time sleeps) or lockstep (free-running, for darwin-sim --clock lockstep)")
+      ->check(CLI::IsMember({"realtime", "lockstep"}));
+  cli.add_flag("--print-gains", print_gains, "print the preview-control gains and the DARE residual, then exit");
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return cli.exit(e);
+  } catch (const CLI::ParseError& e) {
+    return fail(kExitUsage, std::string(e.what()) + " (see --help)");
+  }
+
+  app::WalkConfig cfg;
+  if (!config_path.empty())
+    if (auto err = app::load_walk_config(config_path, cfg); !err.empty()) return fail(kExitUsage, err);
+  if (auto err = app::validate(cfg); !err.empty()) return fail(kExitUsage, "config: " + err);
+  auto generator = WalkingPatternGenerator::create(cfg.generator);
+  if (!generator) return fail(kExitUsage, "config: " + generator.error());
+  if (print_gains) {
+    std::printf("%s\n", format_gains(generator->preview().gains(), 16).c_str());
+    return kExitOk;
+  }
+  if (port.empty()) return fail(kExitUsage, "--port is required (the CM730's serial port or darwin-sim's pty)");
+
+  std::vector<WalkSegment> schedule;
+  for (const auto& w : walk_args) {
+    std::string err;
+    auto seg = parse_segment(w, duration, err);
+    if (!seg) return fail(kExitUsage, err);
+    if (auto reach = check_reachable(seg->command, cfg.generator); !reach.empty()) return fail(kExitUsage, reach);
+    schedule.push_back(*seg);
+  }
+  if (schedule.empty()) schedule.push_back({WalkCommand{}, duration});  // stand for --duration
+
+  app::CsvLog run_log;
+  std::vector<std::string> columns{"t", "zmp_ref_x", "zmp_ref_y", "com_ref_x", "com_ref_y", "zmp_meas_x", "zmp_meas_y",
+                                   "u_s_x", "u_s_y", "phase", "cmd_vx", "cmd_vy", "cmd_wz", "roll_est", "pitch_est",
+                                   "imu_valid", "joints_valid"};
+  for (int i = 0; i < io::kJoints; ++i) columns.push_back("q_cmd_" + std::to_string(i + 1));
+  if (!log_path.empty()) {
+    std::string err;
+    if (!run_log.open(log_path, columns, err)) return fail(kExitUsage, err);
+  }
+
+  hil::SerialOptions link_options;
+  link_options.baud = baud;
+  auto opened = hil::SerialLink::open(port, link_options);
+  if (!opened.link) return fail(kExitPort, opened.status.message);
+  hil::BusMaster bus(*opened.link);
+  io::DxlRobotConfig robot_config;
+  robot_config.imu = cfg.imu;
+  io::DxlRobot robot(bus, robot_config);
+  if (auto r = robot.connect(); !r.ok()) return fail(kExitRobot, r.message);
+
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  const double T = generator->period();
+  const auto mode = clock_name == "lockstep" ? app::ClockMode::Lockstep : app::ClockMode::Realtime;
+  app::TickClock clock(mode, T);
+  app::TrunkEstimator trunk(T, cfg.tilt_filter_time_constant);
+  io::RobotState state;
+  int bus_failures = 0, overruns = 0, clamped_total = 0;
+  std::string bus_error;
+
+  // One period on the bus: write the pose, read the sensors, keep the estimator current.
+  auto exchange = [&](const std::array<double, io::kJoints>& pose) -> bool {
+    int clamped = 0;
+    auto w = robot.write(make_targets(cfg, pose), &clamped);
+    clamped_total += clamped;
+    auto r = robot.read(state);
+    if (!w.ok() || !r.ok()) {
+      bus_error = !w.ok() ? w.message : r.message;
+      if (++bus_failures >= cfg.max_consecutive_bus_failures) return false;
+    } else {
+      bus_failures = 0;
+    }
+    if (state.imu_valid) trunk.update(state.specific_force_mps2, state.angular_rate_rad_s);
+    overruns += clock.wait_next();
+    return true;
+  };
+
+  // Glide from wherever the servos are to the standing pose, then settle (framework start-up §6.1).
+  generator->reset();
+  const TickOutput standing = generator->tick({});
+  const auto stand_pose = full_pose(cfg, standing);
+  const auto& start = robot.initial_position_rad();
+  const int move_ticks = static_cast<int>(std::ceil(cfg.startup_move_time / T));
+  const int settle_ticks = static_cast<int>(std::ceil(cfg.startup_settle_time / T));
+  for (int k = 1; k <= move_ticks + settle_ticks && !g_stop; ++k) {
+    const double s = k >= move_ticks ? 1.0 : 0.5 - 0.5 * std::cos(std::numbers::pi * k / move_ticks);
+    std::array<double, io::kJoints> pose;
+    for (int i = 0; i < io::kJoints; ++i) pose[i] = start[i] + s * (stand_pose[i] - start[i]);
+    if (!exchange(pose)) return fail(kExitBus, "lost the robot during start-up: " + bus_error);
+  }
+
+  // Walk the schedule, then finish the step and stand.
+  generator->reset();
+  double schedule_end = 0;
+  for (const auto& s : schedule) schedule_end += s.duration;
+  const double g = cfg.generator.preview.model.gravity, zc = cfg.generator.preview.model.com_height;
+  double zmp_err_sq = 0;
+  long zmp_samples = 0, steps_seen = 0;
+  double stop_began = -1;
+  int exit_code = kExitOk;
+  std::string exit_reason = "schedule done";
+  std::array<double, io::kJoints> pose = stand_pose;
+  int last_step_index = 0;
+  for (long k = 0;; ++k) {
+    const double t = static_cast<double>(k) * T;
+    WalkCommand command;
+    double t_seg = 0;
+    bool stopping = g_stop || exit_code != kExitOk;
+    if (!stopping) {
+      for (const auto& s : schedule) {
+        if (t < t_seg + s.duration) { command = s.command; break; }
+        t_seg += s.duration;
+      }
+      if (t >= schedule_end) stopping = true;
+    }
+    if (stopping) {
+      command = WalkCommand{};
+      if (stop_began < 0) stop_began = t;
+      if (g_stop && exit_reason == "schedule done") exit_reason = "interrupted";
+    }
+    TickInput in;
+    in.command = command;
+    const TickOutput out = generator->tick(in);
+    if (out.status != TickStatus::Ok && exit_code == kExitOk) {
+      exit_code = kExitRobot;
+      exit_reason = std::string("pattern generator: ") + to_string(out.status);
+    }
+    pose = full_pose(cfg, out);
+    if (!exchange(pose)) return fail(kExitBus, "lost the robot: " + bus_error + " (" + std::to_string(bus_failures) + " periods in a row)");
+
+    // Measured ZMP (cart-table, from the IMU) in the world frame, rotated by the planned torso heading.
+    const double yaw = std::atan2(out.torso.linear()(1, 0), out.torso.linear()(0, 0));
+    const double ax = trunk.accel_forward() * std::cos(yaw) - trunk.accel_left() * std::sin(yaw);
+    const double ay = trunk.accel_forward() * std::sin(yaw) + trunk.accel_left() * std::cos(yaw);
+    const double zmp_meas_x = out.com.x() - zc / g * ax, zmp_meas_y = out.com.y() - zc / g * ay;
+    if (out.phase != GaitPhase::Standing) {
+      zmp_err_sq += std::pow(zmp_meas_x - out.zmp_reference.x(), 2) + std::pow(zmp_meas_y - out.zmp_reference.y(), 2);
+      ++zmp_samples;
+    }
+    const auto& steps = generator->planner().steps();
+    if (!steps.empty() && steps.front().index != last_step_index && out.phase == GaitPhase::SingleSupport) {
+      last_step_index = steps.front().index;
+      ++steps_seen;
+    }
+    if (run_log.is_open()) {
+      std::vector<double> row{t, out.zmp_reference.x(), out.zmp_reference.y(), out.com.x(), out.com.y(),
+                              zmp_meas_x, zmp_meas_y, in.u_s.x(), in.u_s.y(), static_cast<double>(out.phase),
+                              command.vx, command.vy, command.yaw_rate, trunk.roll(), trunk.pitch(),
+                              state.imu_valid ? 1.0 : 0.0, static_cast<double>(state.devices_answered)};
+      row.insert(row.end(), pose.begin(), pose.end());
+      if (!run_log.row(row)) {
+        std::fprintf(stderr, "darwin-walk: %s; stopping the walk\n", run_log.error().c_str());
+        run_log.close();
+        if (exit_code == kExitOk) exit_code = kExitUsage, exit_reason = "log write failed";
+      }
+    }
+    if (trunk.initialised() && trunk.tilt() > cfg.fall_tilt_rad && exit_code == kExitOk) {
+      exit_code = kExitFell;
+      exit_reason = "fall detected (trunk tilt " + std::to_string(trunk.tilt() * 180 / std::numbers::pi) + " deg)";
+      break;  // no point finishing a step on the floor
+    }
+    if (stop_began >= 0 && !generator->planner().walking() && out.phase == GaitPhase::Standing) break;
+    if (stop_began >= 0 && t - stop_began > cfg.stop_timeout) {
+      exit_reason += "; did not come to a stand within safety.stop_timeout";
+      break;
+    }
+  }
+  // Safe state: hold the last (standing) pose with torque on; a fallen robot is released instead.
+  if (exit_code == kExitFell) robot.release();
+
+  const auto stats = bus.bus_stats();
+  std::printf("darwin-walk: %s after %.2f s; %ld steps; ZMP tracking RMS (IMU estimate vs reference) %.1f mm; "
+              "bus: %llu transactions, %llu retries; %d realtime overruns; %d goals clamped to servo limits\n",
+              exit_reason.c_str(), schedule_end, steps_seen,
+              zmp_samples ? 1000.0 * std::sqrt(zmp_err_sq / static_cast<double>(zmp_samples)) : 0.0,
+              static_cast<unsigned long long>(stats.transactions), static_cast<unsigned long long>(stats.retries),
+              overruns, clamped_total);
+  return exit_code;
+}

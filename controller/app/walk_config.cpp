@@ -1,0 +1,174 @@
+#include "walk_config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <numbers>
+#include <set>
+#include <sstream>
+
+namespace darwin::controller::app {
+
+namespace p = darwin::protocols;
+
+WalkConfig::WalkConfig() {
+  for (int i = 0; i < io::kJoints; ++i) upper_body_pose_rad[i] = p::servo_counts_to_radians(p::kWalkReadyCounts[i]);
+}
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+struct ConfigError {
+  std::string message;
+};
+
+std::string where(const YAML::Node& n) {
+  return n.Mark().line >= 0 ? " (line " + std::to_string(n.Mark().line + 1) + ")" : "";
+}
+
+double number(const YAML::Node& n, const std::string& key) {
+  try {
+    const double v = n.as<double>();
+    if (!std::isfinite(v)) throw ConfigError{key + ": must be a finite number" + where(n)};
+    return v;
+  } catch (const YAML::Exception&) {
+    throw ConfigError{key + ": expected a number, got '" + n.Scalar() + "'" + where(n)};
+  }
+}
+
+std::uint8_t gain(const YAML::Node& n, const std::string& key) {
+  const double v = number(n, key);
+  if (v < 0 || v > 254 || v != std::floor(v)) throw ConfigError{key + ": MX-28 gains are integers 0..254" + where(n)};
+  return static_cast<std::uint8_t>(v);
+}
+
+// Reads a mapping whose keys must all be known.
+void section(const YAML::Node& node, const std::string& name,
+             const std::map<std::string, std::function<void(const YAML::Node&, const std::string&)>>& keys) {
+  if (!node) return;
+  if (!node.IsMap()) throw ConfigError{name + ": expected a mapping" + where(node)};
+  for (const auto& kv : node) {
+    const auto key = kv.first.as<std::string>();
+    const auto full = name.empty() ? key : name + "." + key;
+    const auto it = keys.find(key);
+    if (it == keys.end()) throw ConfigError{"unknown key '" + full + "'" + where(kv.first)};
+    it->second(kv.second, full);
+  }
+}
+
+}  // namespace
+
+std::string load_walk_config(const std::string& path, WalkConfig& c) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    return "cannot read config file '" + path + "'";
+  } catch (const YAML::Exception& e) {
+    return path + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " + e.msg;
+  }
+  if (root.IsNull()) return {};
+  auto& g = c.generator;
+  auto num = [](double& dst) { return [&dst](const YAML::Node& n, const std::string& k) { dst = number(n, k); }; };
+  auto deg = [](double& dst) { return [&dst](const YAML::Node& n, const std::string& k) { dst = number(n, k) * kDeg; }; };
+  auto u8 = [](std::uint8_t& dst) { return [&dst](const YAML::Node& n, const std::string& k) { dst = gain(n, k); }; };
+  try {
+    section(root, "", {
+      {"period", num(g.preview.model.period)},
+      {"com_height", num(g.preview.model.com_height)},
+      {"preview", [&](const YAML::Node& n, const std::string& k) {
+         section(n, k, {{"horizon", num(g.preview.horizon)}, {"q", num(g.preview.q_error)}, {"r", num(g.preview.r_input)}});
+       }},
+      {"step", [&](const YAML::Node& n, const std::string& k) {
+         auto& pl = g.planner;
+         section(n, k, {{"single_support", num(pl.timing.single_support)},
+                        {"double_support", num(pl.timing.double_support)},
+                        {"height", num(g.swing.lift_height)},
+                        {"swing_alpha", num(g.swing.alpha)},
+                        {"half_separation", num(pl.half_separation)},
+                        {"initial_shift", num(pl.initial_shift_duration)},
+                        {"final_shift", num(pl.final_shift_duration)},
+                        {"max_forward", num(pl.limits.max_forward)},
+                        {"max_backward", num(pl.limits.max_backward)},
+                        {"max_lateral", num(pl.limits.max_lateral)},
+                        {"max_turn_deg", deg(pl.limits.max_turn)}});
+       }},
+      {"zmp", [&](const YAML::Node& n, const std::string& k) {
+         section(n, k, {{"delta", num(g.zmp.inward_shift)},
+                        {"transition", [&](const YAML::Node& v, const std::string& kk) {
+                           const auto s = v.as<std::string>();
+                           if (s == "linear") g.zmp.transition = ZmpTransition::Linear;
+                           else if (s == "smooth") g.zmp.transition = ZmpTransition::Smooth;
+                           else throw ConfigError{kk + ": 'linear' or 'smooth', got '" + s + "'" + where(v)};
+                         }}});
+       }},
+      {"body", [&](const YAML::Node& n, const std::string& k) {
+         section(n, k, {{"com_offset", [&](const YAML::Node& v, const std::string& kk) {
+                           if (!v.IsSequence() || v.size() != 3) throw ConfigError{kk + ": expected [x, y, z]" + where(v)};
+                           for (int i = 0; i < 3; ++i) g.com_offset[i] = number(v[i], kk);
+                         }},
+                        {"torso_pitch_deg", deg(g.torso_pitch)},
+                        {"reach_margin", num(g.reach_margin)}});
+       }},
+      {"gains", [&](const YAML::Node& n, const std::string& k) {
+         section(n, k, {{"leg_p", u8(c.leg_p_gain)}, {"leg_i", u8(c.leg_i_gain)}, {"leg_d", u8(c.leg_d_gain)},
+                        {"arm_p", u8(c.arm_p_gain)}, {"head_p", u8(c.head_p_gain)}});
+       }},
+      {"upper_body_deg", [&](const YAML::Node& n, const std::string& k) {
+         if (!n.IsMap()) throw ConfigError{k + ": expected a mapping of joint name to degrees" + where(n)};
+         for (const auto& kv : n) {
+           const auto name = kv.first.as<std::string>();
+           int index = -1;
+           for (int i = 0; i < io::kJoints; ++i)
+             if (p::kJointNames[i] == name) index = i;
+           const bool upper = index >= 0 && (index < 6 || index >= 18);
+           if (!upper) throw ConfigError{k + ": '" + name + "' is not an arm or head joint (R_SHOULDER_PITCH .. L_ELBOW, HEAD_PAN, HEAD_TILT)" + where(kv.first)};
+           c.upper_body_pose_rad[index] = number(kv.second, k + "." + name) * kDeg;
+         }
+       }},
+      {"imu", [&](const YAML::Node& n, const std::string& k) {
+         section(n, k, {{"gyro_dps_per_count", num(c.imu.gyro.dps_per_count)},
+                        {"accel_z_sign", [&](const YAML::Node& v, const std::string& kk) {
+                           const double s = number(v, kk);
+                           if (s != 1 && s != -1) throw ConfigError{kk + ": +1 or -1" + where(v)};
+                           c.imu.accel_z_sign = static_cast<int>(s);
+                         }}});
+       }},
+      {"startup", [&](const YAML::Node& n, const std::string& k) {
+         section(n, k, {{"move_time", num(c.startup_move_time)}, {"settle_time", num(c.startup_settle_time)}});
+       }},
+      {"safety", [&](const YAML::Node& n, const std::string& k) {
+         section(n, k, {{"fall_tilt_deg", deg(c.fall_tilt_rad)},
+                        {"stop_timeout", num(c.stop_timeout)},
+                        {"tilt_filter_time_constant", num(c.tilt_filter_time_constant)},
+                        {"max_consecutive_bus_failures", [&](const YAML::Node& v, const std::string& kk) {
+                           const double x = number(v, kk);
+                           if (x < 1 || x != std::floor(x)) throw ConfigError{kk + ": a whole number >= 1" + where(v)};
+                           c.max_consecutive_bus_failures = static_cast<int>(x);
+                         }}});
+       }},
+    });
+  } catch (const ConfigError& e) {
+    return path + ": " + e.message;
+  } catch (const YAML::Exception& e) {
+    return path + ": " + e.msg + " (line " + std::to_string(e.mark.line + 1) + ")";
+  }
+  return {};
+}
+
+std::string validate(const WalkConfig& c) {
+  const auto& m = c.generator.preview.model;
+  if (!(m.com_height > 0)) return "com_height must be positive (got " + std::to_string(m.com_height) + " m)";
+  if (!(m.period > 0) || m.period > 0.1) return "period must be in (0, 0.1] s (got " + std::to_string(m.period) + ")";
+  if (c.startup_move_time < 0 || c.startup_settle_time < 0) return "startup times must not be negative";
+  if (!(c.stop_timeout > 0)) return "safety.stop_timeout must be positive";
+  if (!(c.fall_tilt_rad > 0)) return "safety.fall_tilt_deg must be positive";
+  if (!(c.tilt_filter_time_constant > 0)) return "safety.tilt_filter_time_constant must be positive";
+  if (c.imu.gyro.dps_per_count <= 0) return "imu.gyro_dps_per_count must be positive";
+  return {};
+}
+
+}  // namespace darwin::controller::app

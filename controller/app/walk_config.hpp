@@ -1,0 +1,36 @@
+#pragma once
+// darwin-walk's configuration: every parameter of the pattern generator and of the robot I/O, loaded
+// from YAML (assets/controller/default.yaml documents each key). Unknown keys are errors (a typo must
+// not silently fall back to a default); every error names the key and its line.
+#include <array>
+#include <string>
+
+#include "darwin/controller/io/dxl_robot.hpp"
+#include "darwin/controller/walking_pattern_generator.hpp"
+
+namespace darwin::controller::app {
+
+struct WalkConfig {
+  PatternGeneratorParams generator;
+  protocols::ImuConvention imu;
+  std::uint8_t leg_p_gain = 32, leg_i_gain = 0, leg_d_gain = 0;
+  std::uint8_t arm_p_gain = 8, head_p_gain = 8;
+  // Servo angles (rad, servo convention, index = ID - 1) held by the arms and head; legs ignored.
+  std::array<double, io::kJoints> upper_body_pose_rad{};
+  double startup_move_time = 2.0;   // s, glide from where the servos are to the standing pose
+  double startup_settle_time = 0.5; // s, hold the standing pose before walking
+  double stop_timeout = 5.0;        // s, how long finishing the step and standing may take
+  double fall_tilt_rad = 0.7;       // trunk tilt (from the IMU estimate) treated as a fall
+  double tilt_filter_time_constant = 0.5;  // s, complementary filter accel/gyro
+  int max_consecutive_bus_failures = 20;
+
+  WalkConfig();
+};
+
+// Loads `path` over the defaults. Returns an empty string on success, else one line saying what is
+// wrong (file, key, line).
+std::string load_walk_config(const std::string& path, WalkConfig& config);
+// Range checks that the pattern generator does not do itself.
+std::string validate(const WalkConfig& config);
+
+}  // namespace darwin::controller::app

@@ -1,0 +1,113 @@
+#pragma once
+// DxlRobot: the DARwIn-OP as the controller sees it, over a Dynamixel bus (real CM730 or darwin-sim;
+// the code cannot tell and does not ask). One narrow interface in the ros2_control spirit:
+// connect() once, then write() + read() every control period. SI units and servo angles in radians
+// here; counts exist only inside this file's implementation and protocols/.
+//
+// connect() follows the framework's start-up (dynamixel-cm730-mx28.md §6.1): DXL power on (WRITE
+// 200/24 = 1), head LED, settle, then READ the present position of every servo 1..20. Any servo that
+// does not answer is an error: nothing that moves is sent. It also reads each servo's CW/CCW angle
+// limits (what the firmware enforces) so goals are clamped to them, and detects the FSR feet.
+//
+// Per period: one SYNC_WRITE (D, I, P, reserved, goal L/H from address 26 for all 20 servos) and one
+// BULK_READ (CM730 24..53, each servo 36..41, FSR 26..35 when present).
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <string>
+
+#include "darwin/hil/bus_master.hpp"
+#include "darwin/protocols/darwin_ids.hpp"
+#include "darwin/protocols/units.hpp"
+
+namespace darwin::controller::io {
+
+inline constexpr int kJoints = protocols::kJointCount;
+
+struct JointTargets {
+  std::array<double, kJoints> position_rad{};  // servo angles, index = ID - 1
+  std::array<std::uint8_t, kJoints> p_gain{};  // MX-28 register units (Kp = P/8)
+  std::array<std::uint8_t, kJoints> i_gain{};
+  std::array<std::uint8_t, kJoints> d_gain{};
+  JointTargets() { p_gain.fill(32); }
+};
+
+struct FootReading {
+  bool present = false;  // the board answered at connect()
+  bool valid = false;    // it answered this period
+  std::array<double, 4> fsr_newton{};
+  std::uint8_t cop_x = 255, cop_y = 255;  // 255 = no load
+};
+
+struct RobotState {
+  std::array<double, kJoints> position_rad{};
+  std::array<double, kJoints> velocity_rad_s{};
+  std::array<bool, kJoints> joint_valid{};
+  bool imu_valid = false;
+  protocols::BodyVector specific_force_mps2;  // body frame x fwd, y left, z up
+  protocols::BodyVector angular_rate_rad_s;
+  std::uint8_t buttons = 0;
+  double voltage_v = 0.0;
+  FootReading right_foot, left_foot;
+  int devices_answered = 0, devices_expected = 0;
+};
+
+enum class HwStatus : std::uint8_t {
+  Ok,
+  NoCm730,        // CM730 did not answer the power-on write
+  MissingServos,  // at least one servo of 1..20 did not answer
+  BusError,       // a per-period transaction failed (see message)
+  NotConnected,
+};
+
+struct HwResult {
+  HwStatus status = HwStatus::Ok;
+  std::string message;
+  bool ok() const { return status == HwStatus::Ok; }
+};
+
+struct DxlRobotConfig {
+  protocols::ImuConvention imu;
+  std::chrono::milliseconds power_on_settle{300};  // the framework sleeps 300 ms after power-on
+  bool detect_fsr = true;
+  // Servos the robot must have; all of 1..20 by default.
+  std::uint8_t first_servo = protocols::kFirstServoId, last_servo = protocols::kLastServoId;
+};
+
+class DxlRobot {
+ public:
+  DxlRobot(hil::BusMaster& bus, DxlRobotConfig config = {});
+
+  HwResult connect();
+  bool connected() const { return connected_; }
+
+  // Present position of every servo as read at connect().
+  const std::array<double, kJoints>& initial_position_rad() const { return initial_; }
+  // The firmware's CW/CCW limits, read at connect(), as servo angles.
+  double min_position_rad(int index) const { return min_rad_[index]; }
+  double max_position_rad(int index) const { return max_rad_[index]; }
+  bool has_fsr() const { return fsr_present_[0] || fsr_present_[1]; }
+
+  // Goals are clamped to the servo's limits; `clamped` (if given) counts joints that were.
+  HwResult write(const JointTargets& targets, int* clamped = nullptr);
+  HwResult read(RobotState& state);
+  // Torque off on every servo (broadcast WRITE TORQUE_ENABLE = 0): the robot goes limp.
+  HwResult release();
+
+  hil::BusMaster& bus() { return bus_; }
+
+ private:
+  hil::BusMaster& bus_;
+  DxlRobotConfig config_;
+  bool connected_ = false;
+  std::array<double, kJoints> initial_{};
+  std::array<double, kJoints> min_rad_{}, max_rad_{};
+  std::array<std::uint16_t, kJoints> min_count_{}, max_count_{};
+  std::array<bool, 2> fsr_present_{};  // right, left
+  std::array<std::uint8_t, kJoints> ids_{};
+  int servo_count_ = 0;
+  std::array<std::uint8_t, kJoints * 6> sync_data_{};
+  hil::BulkRead bulk_;
+};
+
+}  // namespace darwin::controller::io
