@@ -39,10 +39,12 @@ class BusMasterTest : public ::testing::Test {
     ASSERT_NE(r.link, nullptr) << r.status.message;
     link = std::move(r.link);
   }
-  BusMaster make(int retries = 2, std::chrono::microseconds margin = 20ms) {
+  // The default margin is generous: on a loaded 2-core CI machine the peer thread can be descheduled
+  // for tens of ms. Tests about timeouts pass a small margin explicitly.
+  BusMaster make(int retries = 2, std::chrono::microseconds margin = 300ms) {
     BusMasterConfig c;
     c.retries = retries;
-    c.timing.margin = margin;  // generous for a loaded CI machine; the tests check counts, not speed
+    c.timing.margin = margin;
     return BusMaster(*link, c);
   }
 
@@ -203,12 +205,13 @@ TEST_F(BusMasterTest, ReplyLaterThanTheDeadlineTimesOutAndIsFlushedBeforeTheNext
   peer.add_mx28(1);
   std::atomic<int> calls{0};
   peer.set_script([&](const proto::Frame&, std::optional<Response> def) -> std::optional<Response> {
-    if (calls++ == 0) def->delay = 40ms;
+    if (calls++ == 0) def->delay = 100ms;
     return def;
   });
   auto bus = make(0, 5ms);
   EXPECT_EQ(bus.ping(1).status, TxStatus::Timeout);
-  std::this_thread::sleep_for(60ms);  // the late reply lands in our input queue
+  std::this_thread::sleep_for(400ms);  // the late reply lands in our input queue
+  bus.set_config([&] { auto c = bus.config(); c.timing.margin = 300ms; return c; }());
   std::uint8_t b = 0;
   auto r = bus.read_byte(1, proto::common::kId, b);
   ASSERT_TRUE(r.ok()) << r.message();  // the stale PING reply (no data) must not be taken as the answer
@@ -358,7 +361,7 @@ TEST_F(BusMasterTest, BulkReadOneSilentSilencesTheRest) {
   peer.add_cm730();
   peer.add_mx28(1);
   peer.add_mx28(3);  // ID 2 is missing: the peer's chain stops there, as a real bus does
-  auto bus = make(2, 5ms);
+  auto bus = make(2, 100ms);
   BulkRead plan(darwin_entries({1, 2, 3}));
   auto r = bus.bulk_read(plan);
   EXPECT_EQ(r.status, TxStatus::Timeout);
@@ -419,7 +422,7 @@ TEST_F(BusMasterTest, BulkReadCorruptEntry) {
       if (b[off + 2] == 1) b[off + b[off + 3] + 3] ^= 0x55;  // break ID 1's checksum
     return def;
   });
-  auto bus = make(0, 5ms);
+  auto bus = make(0, 100ms);
   BulkRead plan(darwin_entries({1, 2}));
   auto r = bus.bulk_read(plan);
   EXPECT_EQ(r.status, TxStatus::Corrupt);

@@ -132,7 +132,7 @@ class DxlProcess : public ::testing::Test {
   }
   ProcessResult dxl_port(std::vector<std::string> args, std::chrono::milliseconds timeout = 20s,
                          std::chrono::milliseconds interrupt_after = 0ms) {
-    std::vector<std::string> a{"--port", peer.slave_path(), "--timeout-ms", "20"};
+    std::vector<std::string> a{"--port", peer.slave_path(), "--timeout-ms", "250"};  // loaded CI
     a.insert(a.end(), args.begin(), args.end());
     return dxl(a, timeout, interrupt_after);
   }
