@@ -357,6 +357,8 @@ SerialLink::OpenResult SerialLink::open(const std::string& path, const SerialOpt
   impl->sd.assign(fd, ec);
   if (!ec) impl->sd.non_blocking(true, ec);
   if (ec) {
+    if (out.line.exclusive) ::ioctl(fd, TIOCNXCL);
+    impl->sd.release();
     ::close(fd);
     out.status = LinkResult::failure(LinkStatus::IoError, path + ": " + ec.message(), ec.value());
     return out;

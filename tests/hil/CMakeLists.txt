@@ -8,7 +8,8 @@ add_executable(test_hil
   test_serial_link.cpp
   test_bus_master.cpp
   test_dxl_process.cpp
-  process.cpp)
+  process.cpp
+  alloc_counter.cpp)
 target_link_libraries(test_hil PRIVATE darwin_hil scripted_peer GTest::gtest_main)
 target_compile_definitions(test_hil PRIVATE DXL_BINARY="$<TARGET_FILE:dxl>")
 add_dependencies(test_hil dxl)

@@ -8,6 +8,7 @@
 #include "darwin/hil/bus_master.hpp"
 #include "darwin/hil/serial_link.hpp"
 #include "darwin/protocols/control_table.hpp"
+#include "alloc_counter.hpp"
 #include "scripted_peer.hpp"
 
 namespace {
@@ -430,6 +431,33 @@ TEST_F(BusMasterTest, BulkReadCorruptEntry) {
   EXPECT_EQ(plan.entry(1).state, BulkEntryState::Corrupt);
   EXPECT_EQ(plan.entry(2).state, BulkEntryState::Answered);  // it did answer: matched by ID
   EXPECT_EQ(bus.device_stats(1).corrupt, 1u);
+}
+
+TEST_F(BusMasterTest, CyclicTrafficDoesNotAllocateAfterWarmUp) {
+  peer.add_cm730();
+  for (std::uint8_t id = 1; id <= 4; ++id) peer.add_mx28(id);
+  auto bus = make(0, 100ms);
+  BulkRead plan(darwin_entries({1, 2, 3, 4}));
+  BulkRead broken(darwin_entries({1, 9, 2}));  // ID 9 missing: the silent path too
+  const std::uint8_t ids[4] = {1, 2, 3, 4};
+  std::uint8_t goals[4 * proto::mx28::kSyncWriteLength] = {};
+  ASSERT_TRUE(bus.bulk_read(plan).ok());
+  ASSERT_FALSE(bus.bulk_read(broken).ok());
+  ASSERT_TRUE(bus.sync_write(proto::mx28::kSyncWriteStart, proto::mx28::kSyncWriteLength, ids, goals).ok());
+  std::size_t allocations = 0;
+  {
+    darwin::hil::test::CountAllocations count;
+    for (int i = 0; i < 10; ++i) {
+      bus.sync_write(proto::mx28::kSyncWriteStart, proto::mx28::kSyncWriteLength, ids, goals);
+      if (!bus.bulk_read(plan).ok()) ++allocations;  // (a failure would show up below anyway)
+      std::uint16_t v;
+      bus.read_word(1, proto::mx28::kPresentPosition, v);
+    }
+    bus.bulk_read(broken);
+    allocations += count.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_TRUE(plan.all_answered());
 }
 
 TEST_F(BusMasterTest, ConcurrentCallersAreSerialisedAndStatsReadableMeanwhile) {
