@@ -77,6 +77,7 @@ std::string check_config(const OdePlantConfig& c) {
   if (!i.accel_bias_mps2.allFinite() || !i.gyro_bias_rad_s.allFinite()) return bad("imu biases", "must be finite");
   if (!(c.fall.max_tilt_rad > 0.0)) return bad("fall.max_tilt_rad", "must be > 0");
   if (!(c.fall.min_trunk_height_m >= 0.0)) return bad("fall.min_trunk_height_m", "must be >= 0");
+  if (!(c.hang_lift_m >= 0.0 && c.hang_lift_m <= 1.0)) return bad("hang_lift_m", "must be in [0, 1] m");
   if (!(c.settle_s >= 0.0 && c.settle_s <= 10.0)) return bad("settle_s", "must be in [0, 10] s");
   if (!(c.fsr_inset_m >= 0.0 && c.fsr_inset_m < 0.03)) return bad("fsr_inset_m", "must be in [0, 0.03) m");
   if (!(c.fsr_loaded_threshold_n >= 0.0)) return bad("fsr_loaded_threshold_n", "must be >= 0");
@@ -113,6 +114,7 @@ struct OdePlant::Impl {
 
   std::int64_t steps = 0;
   double target_time = 0.0;
+  unsigned long ode_seed = 0;
 
   struct Contact {
     dJointID joint;
@@ -317,6 +319,7 @@ struct OdePlant::Impl {
     root.translation() -= Eigen::Vector3d(mid.x(), mid.y(), 0.0);
     poses = model.forward_kinematics(root, q);
     root.translation().z() -= lowest_point(poses) / ground_normal.z();
+    if (cfg.hang_trunk) root.translation().z() += cfg.hang_lift_m;
     poses = model.forward_kinematics(root, q);
     for (size_t i = 0; i < bodies.size(); ++i) {
       const Eigen::Vector3d p = poses[i] * model.links[i].com;
@@ -546,7 +549,11 @@ struct OdePlant::Impl {
     n_self = 0;
     dSpaceCollide2(reinterpret_cast<dGeomID>(space), ground, this, &near_callback);
     if (cfg.contact.self_collision) dSpaceCollide(space, this, &near_callback);
+    // QuickStep shuffles its rows with ODE's one global generator: keep a private seed per plant so
+    // that a run depends on its own config and seed only, not on other plants in the process.
+    dRandSetSeed(ode_seed);
     dWorldQuickStep(world, h);
+    ode_seed = dRandGetSeed();
     ++steps;
     read_contacts();
     for (size_t j = 0; j < hinges.size(); ++j) {
@@ -636,6 +643,7 @@ std::unique_ptr<OdePlant> make_ode_plant(const OdePlantConfig& config, std::stri
   auto& m = impl->model;
   impl->h = c.step_s;
   impl->rng.seed(c.seed);
+  impl->ode_seed = static_cast<unsigned long>(c.seed);
   impl->power = impl->scen.servo_power;
   for (auto& s : impl->servos) s.set_params(c.servo);
   impl->joint_servo.assign(m.joints.size(), -1);

@@ -48,8 +48,10 @@ struct ImuParams {
 };
 
 struct FallParams {
-  double max_tilt_rad = 1.0;        // trunk z axis vs plane normal
-  double min_trunk_height_m = 0.15; // trunk origin above the ground (0.30 m in walkready)
+  double max_tilt_rad = 0.8;        // trunk z axis vs plane normal (46 deg: past any recoverable lean)
+  double min_trunk_height_m = 0.24; // trunk origin above the ground: 0.315 m standing in walkready,
+                                    // the walking engine lowers it by its z_offset (20 mm); a limp
+                                    // robot folds to 0.23 m on its knee stops
 };
 
 struct OdePlantConfig {
@@ -71,7 +73,8 @@ struct OdePlantConfig {
   FallParams fall;
   double supply_voltage_v = 12.0;
   bool joint_stops = true;        // URDF <limit> lower/upper as soft ODE stops
-  bool hang_trunk = false;        // robot on a stand: trunk welded to the world at its start pose
+  bool hang_trunk = false;        // robot on a stand: trunk welded to the world at its start pose,
+  double hang_lift_m = 0.1;       // ... raised this far so that the feet swing free
   // Before t = 0 the robot is left to settle this long under its start commands (only if the servos
   // start powered and torque-on): the servos give ~3 deg under the body's weight, so a robot placed
   // in the unloaded pose sinks about 1.3 mm and sways 14 mm fore-aft in the first half second. After
