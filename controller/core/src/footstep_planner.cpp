@@ -40,6 +40,7 @@ std::string validate(const FootstepPlannerParams& p) {
   if (l.max_turn >= std::numbers::pi / 2) return "planner: max_turn must be below pi/2 per step";
   if (!finite_pos(p.plan_ahead)) return "planner: plan_ahead must be > 0";
   if (!finite_nonneg(p.retain)) return "planner: retain must be >= 0";
+  if (!finite_nonneg(p.commit_ahead)) return "planner: commit_ahead must be >= 0";
   return {};
 }
 
@@ -139,8 +140,9 @@ Footstep FootstepPlanner::next_step(const Footstep* prev, double t_begin, bool c
 }
 
 void FootstepPlanner::replan(double now) {
+  const double commit = now + params_.commit_ahead;
   const auto it = std::find_if(steps_.begin(), steps_.end(),
-                               [now](const Footstep& s) { return s.t_liftoff > now; });
+                               [commit](const Footstep& s) { return s.t_liftoff > commit; });
   if (it == steps_.end()) return;
   const Footstep removed = *it;
   steps_.erase(it, steps_.end());

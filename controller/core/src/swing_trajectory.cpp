@@ -53,7 +53,7 @@ FootState swing_foot(const Pose2D& from, const Pose2D& to, double t, double t_ss
     f.velocity.z() = p.lift_height * ds / ta;
   } else if (t > t_ss - ta) {
     quintic((t - (t_ss - ta)) / ta, s, ds);
-    f.position.z() = p.lift_height * (1 - s);
+    f.position.z() = std::max(0.0, p.lift_height * (1 - s));
     f.velocity.z() = -p.lift_height * ds / ta;
   } else {
     f.position.z() = p.lift_height;

@@ -10,7 +10,8 @@
 //   then per step i:  [liftoff, touchdown) single support, [touchdown, end) double support
 //   a stop adds a closing step that lands the swing foot beside the stance foot; its double
 //   support lasts final_shift and ends standing (ZMP back at the midpoint).
-// Steps that have lifted off are committed; a changed command replans only later steps.
+// Steps that have lifted off (or lift off within commit_ahead) are committed; a changed command
+// replans only later steps.
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -21,8 +22,10 @@
 namespace darwin::controller {
 
 struct StepTiming {
-  double single_support = 0.24;  // T_ss
-  double double_support = 0.06;  // T_ds between steps
+  // 0.35 s per step. A tenth of a second of double support keeps the ideal-model ZMP error of
+  // the preview controller near 6 mm with R = 1e-6 (0.06 s gives ~12 mm).
+  double single_support = 0.25;  // T_ss
+  double double_support = 0.10;  // T_ds between steps
   double period() const { return single_support + double_support; }
 };
 
@@ -42,6 +45,10 @@ struct FootstepPlannerParams {
   double final_shift_duration = 0.4;     // last double support, back to the midpoint
   StepLimits limits;
   double plan_ahead = 2.0;               // steps are kept planned to now + plan_ahead (>= preview)
+  // Steps lifting off before now + commit_ahead are committed: a new command takes effect after
+  // them. Changing the ZMP reference close ahead makes the preview controller jerk, so a little
+  // commitment buys smoother command changes and stops at the price of latency.
+  double commit_ahead = 0.35;   // about one step
   double retain = 0.5;                   // finished steps kept this long for queries in the past
 };
 std::string validate(const FootstepPlannerParams& p);  // empty when valid

@@ -34,9 +34,15 @@ struct PatternGeneratorParams {
   double reach_margin = 0.02;
 };
 
+// Plain pair rather than an Eigen vector so that `TickInput{cmd, {}}` is zero, not uninitialised.
+struct AxisPair {
+  double x = 0;
+  double y = 0;
+};
+
 struct TickInput {
   WalkCommand command;
-  Eigen::Vector2d u_s = Eigen::Vector2d::Zero();  // supervisory term per axis (x, y), eq. 11
+  AxisPair u_s;  // supervisory term per axis, enters eq. 11 as u = ... - u_s (COM jerk, m/s^3)
 };
 
 enum class TickStatus { Ok, IkFailed, PlanTooShort };

@@ -1,0 +1,18 @@
+# Tests of controller/core (the pattern generator). The benchmark is built but not registered.
+if(TARGET darwin_controller_core)
+  add_executable(test_controller_core
+    test_dare.cpp
+    test_preview_control.cpp
+    test_lipm.cpp
+    test_leg_kinematics.cpp
+    test_footstep_planner.cpp
+    test_zmp_swing.cpp
+    test_pattern_generator.cpp
+    test_contracts.cpp
+  )
+  target_link_libraries(test_controller_core PRIVATE darwin_controller_core GTest::gtest_main)
+  gtest_discover_tests(test_controller_core)
+
+  add_executable(bench_controller_core bench_controller_core.cpp)
+  target_link_libraries(bench_controller_core PRIVATE darwin_controller_core benchmark::benchmark)
+endif()

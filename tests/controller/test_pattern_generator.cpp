@@ -1,0 +1,188 @@
+// The whole tick: command -> COM/ZMP/feet -> joint angles.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+
+#include "darwin/controller/walking_pattern_generator.hpp"
+
+using namespace darwin::controller;
+
+namespace {
+
+WalkingPatternGenerator make(const PatternGeneratorParams& p = {}) {
+  auto r = WalkingPatternGenerator::create(p);
+  EXPECT_TRUE(r) << r.error();
+  return std::move(*r);
+}
+
+Eigen::Isometry3d foot_iso(const FootState& f) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(f.yaw, Eigen::Vector3d::UnitZ()).matrix();
+  T.translation() = f.position;
+  return T;
+}
+
+struct Stats {
+  double zmp_err = 0;  // after the first second
+  int ik_failures = 0;
+  int ticks = 0;
+  TickOutput last;
+};
+
+Stats run(WalkingPatternGenerator& g, const WalkCommand& cmd, double walk_time, double total,
+          AxisPair u_s = {}) {
+  Stats s;
+  WalkCommand stop = cmd;
+  stop.walk = false;
+  const auto n = static_cast<int>(total / g.period() + 0.5);
+  for (int k = 0; k < n; ++k) {
+    TickInput in;
+    in.command = k * g.period() < walk_time ? cmd : stop;
+    in.u_s = u_s;
+    const TickOutput o = g.tick(in);
+    EXPECT_EQ(o.tick, k);
+    if (o.status != TickStatus::Ok) ++s.ik_failures;
+    if (o.time >= 1.0) s.zmp_err = std::max(s.zmp_err, (o.zmp_model - o.zmp_reference).norm());
+    // Joint angles reproduce the planned feet relative to the torso.
+    if (o.status == TickStatus::Ok) {
+      const Eigen::Isometry3d inv = o.torso.inverse();
+      const Eigen::Vector3d el = leg_forward_kinematics(Foot::Left, o.left_leg).translation() -
+                      (inv * foot_iso(o.left_foot)).translation();
+      const Eigen::Vector3d er = leg_forward_kinematics(Foot::Right, o.right_leg).translation() -
+                      (inv * foot_iso(o.right_foot)).translation();
+      EXPECT_LT(el.norm() + er.norm(), 1e-9) << "tick " << k;
+    }
+    EXPECT_GE(o.left_foot.position.z(), 0);
+    EXPECT_GE(o.right_foot.position.z(), 0);
+    // The COM is where the torso and the COM offset put it.
+    EXPECT_LT((o.torso * g.params().com_offset - o.com).norm(), 1e-12);
+    s.last = o;
+    ++s.ticks;
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST(PatternGenerator, StandsStillWithoutACommand) {
+  auto g = make();
+  const auto s = run(g, {}, 0, 2.0);
+  EXPECT_EQ(s.ik_failures, 0);
+  EXPECT_EQ(s.last.phase, GaitPhase::Standing);
+  EXPECT_NEAR(s.last.com.x(), 0, 1e-12);
+  EXPECT_NEAR(s.last.com.y(), 0, 1e-12);
+  EXPECT_NEAR(s.last.com.z(), g.params().preview.model.com_height, 1e-15);
+  // Legs mirror each other, knees bent, feet flat.
+  const auto& l = s.last.left_leg;
+  const auto& r = s.last.right_leg;
+  EXPECT_NEAR(l[0], -r[0], 1e-12);
+  EXPECT_NEAR(l[1], -r[1], 1e-12);
+  EXPECT_NEAR(l[3], r[3], 1e-12);
+  EXPECT_GT(l[3], 0.5);
+  EXPECT_NEAR(l[2] + l[3] + l[4], 0, 1e-12);
+  // Servo angles follow the dir table: right knee positive, left knee negative.
+  EXPECT_GT(s.last.servo_angles[13 - 7], 0.5);
+  EXPECT_LT(s.last.servo_angles[14 - 7], -0.5);
+  std::cout << format_gains(g.preview().gains());
+}
+
+TEST(PatternGenerator, WalksStraightAndStops) {
+  auto g = make();
+  const auto s = run(g, {0.15, 0, 0, true}, 5.0, 8.0);
+  EXPECT_EQ(s.ik_failures, 0);
+  EXPECT_LT(s.zmp_err, 0.01);
+  const auto& o = s.last;
+  EXPECT_EQ(o.phase, GaitPhase::Standing);
+  // Feet side by side, COM back above their midpoint and at rest.
+  EXPECT_NEAR(o.left_foot.position.x(), o.right_foot.position.x(), 1e-12);
+  EXPECT_NEAR(o.left_foot.position.y() - o.right_foot.position.y(), 2 * g.params().planner.half_separation, 1e-12);
+  EXPECT_NEAR(o.com.x(), (o.left_foot.position.x() + o.right_foot.position.x()) / 2, 1e-3);
+  EXPECT_NEAR(o.com.y(), 0, 1e-3);
+  EXPECT_LT(o.com_velocity.norm(), 1e-3);
+  // It went roughly as far as commanded: 5 s at 0.15 m/s, less the start-up shift.
+  EXPECT_GT(o.com.x(), 0.6);
+  EXPECT_LT(o.com.x(), 0.8);
+}
+
+TEST(PatternGenerator, SwingFootLiftsAndStanceFootStays) {
+  auto g = make();
+  double max_lift = 0;
+  Eigen::Vector3d stance_at_liftoff = Eigen::Vector3d::Zero();
+  const FootState* stance = nullptr;
+  GaitPhase prev = GaitPhase::Standing;
+  for (int k = 0; k < 400; ++k) {
+    const auto o = g.tick({{0.2, 0, 0, true}, {}});
+    ASSERT_EQ(o.status, TickStatus::Ok) << "tick " << k;
+    if (o.phase == GaitPhase::SingleSupport) {
+      const bool left_stance = o.support == Support::Left;
+      stance = left_stance ? &o.left_foot : &o.right_foot;
+      const FootState& swing = left_stance ? o.right_foot : o.left_foot;
+      if (prev != GaitPhase::SingleSupport) stance_at_liftoff = stance->position;
+      EXPECT_LT((stance->position - stance_at_liftoff).norm(), 1e-15);
+      EXPECT_NEAR(stance->position.z(), 0, 1e-15);
+      max_lift = std::max(max_lift, swing.position.z());
+    } else {
+      EXPECT_NEAR(o.left_foot.position.z(), 0, 1e-15);
+      EXPECT_NEAR(o.right_foot.position.z(), 0, 1e-15);
+    }
+    prev = o.phase;
+  }
+  EXPECT_NEAR(max_lift, g.params().swing.lift_height, 1e-3);
+}
+
+TEST(PatternGenerator, SidewaysTurningAndClampedCommandsStaySolvable) {
+  // The last command saturates forward, lateral and turn limits at once; its ZMP excursions
+  // (8 cm forward, 4 cm sideways and 20 deg per step) cost a little more tracking error.
+  struct Case {
+    WalkCommand cmd;
+    double max_zmp_error;
+  };
+  for (const Case c : {Case{{0, 0.06, 0, true}, 0.01}, Case{{0, -0.06, 0, true}, 0.01},
+                       Case{{0.1, 0, 0.5, true}, 0.01}, Case{{0.05, 0.03, -0.5, true}, 0.01},
+                       Case{{-0.12, 0, 0, true}, 0.01}, Case{{2.0, 1.0, 3.0, true}, 0.015}}) {
+    auto g = make();
+    const auto s = run(g, c.cmd, 4.0, 6.0);
+    const auto& cmd = c.cmd;
+    EXPECT_EQ(s.ik_failures, 0) << cmd.vx << " " << cmd.vy << " " << cmd.yaw_rate;
+    EXPECT_LT(s.zmp_err, c.max_zmp_error) << cmd.vx << " " << cmd.vy << " " << cmd.yaw_rate;
+    EXPECT_EQ(s.last.phase, GaitPhase::Standing);
+    std::cout << "command (" << cmd.vx << ", " << cmd.vy << ", " << cmd.yaw_rate
+              << "): max |ZMP error| " << s.zmp_err * 1000 << " mm\n";
+  }
+}
+
+TEST(PatternGenerator, ClampFlagsReachTheOutput) {
+  auto g = make();
+  const auto o = g.tick({{5.0, 0, 0, true}, {}});
+  EXPECT_TRUE(o.command_status.forward_clamped);
+  EXPECT_FALSE(o.command_status.lateral_clamped);
+}
+
+TEST(PatternGenerator, SupervisoryTermEntersTheComDynamics) {
+  // Eq. 11: u = ... - u_s. A constant positive u_s.y pushes the COM towards -y relative to the
+  // same walk without it (the integral action then pulls the ZMP back).
+  auto a = make(), b = make();
+  const WalkCommand cmd{0.1, 0, 0, true};
+  double dy_min = 0;
+  for (int k = 0; k < 30; ++k) {
+    const auto oa = a.tick({cmd, {}});
+    const auto ob = b.tick({cmd, {0.0, 5.0}});
+    dy_min = std::min(dy_min, ob.com.y() - oa.com.y());
+    EXPECT_DOUBLE_EQ(oa.com.x(), ob.com.x());
+  }
+  EXPECT_LT(dy_min, -1e-4);
+}
+
+TEST(PatternGenerator, ResetRestartsAtAPose) {
+  auto g = make();
+  run(g, {0.2, 0, 0, true}, 1.0, 1.0);
+  g.reset({1.0, 2.0, 0.5});
+  EXPECT_EQ(g.next_tick(), 0);
+  const auto o = g.tick({});
+  EXPECT_NEAR(o.com.x(), 1.0, 1e-12);
+  EXPECT_NEAR(o.com.y(), 2.0, 1e-12);
+  EXPECT_EQ(o.status, TickStatus::Ok);
+  const double yaw = Eigen::AngleAxisd(o.torso.linear()).angle();
+  EXPECT_NEAR(yaw, 0.5, 1e-12);
+}
