@@ -121,6 +121,7 @@ TEST_F(BusMasterTest, SilentDeviceTimesOutAfterBoundedRetries) {
   EXPECT_EQ(r.attempts, 3);
   EXPECT_GE(dt, 3 * r.timeout);
   EXPECT_LT(dt, 3 * r.timeout + 500ms);
+  EXPECT_TRUE(peer.wait_for_requests(3, 1s));  // the peer thread logs the last one asynchronously
   EXPECT_EQ(peer.request_count(), 3u);
   EXPECT_NE(r.message().find("ID 7: no reply within 5."), std::string::npos) << r.message();
   EXPECT_NE(r.message().find("(timeout, 3 attempts)"), std::string::npos) << r.message();
