@@ -68,6 +68,6 @@ void BM_Push(benchmark::State& s) { run(s, "push-sideways.yaml", 1.45, true); }
 
 }  // namespace
 
-BENCHMARK(BM_Stand)->Arg(20)->Arg(10)->Arg(30)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_Stand)->Arg(20)->Arg(10)->Arg(30)->Arg(1)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK(BM_Push)->Arg(20)->Arg(10)->Arg(30)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK_MAIN();

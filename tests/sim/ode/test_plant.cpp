@@ -101,6 +101,9 @@ TEST(Plant, StandsInWalkreadyForTenSeconds) {
   acc_mean /= n;
   pitch_mean /= n;
   const GroundTruth g = p->ground_truth();
+  std::printf("stand 10 s: drift %.2f mm, accel mean (%.3f %.3f %.3f) m/s^2 = z %.1f counts, pitch %.3f rad\n",
+              1e3 * (g.base_position - g0.base_position).norm(), acc_mean.x(), acc_mean.y(), acc_mean.z(),
+              512.0 + acc_mean.z() / kG * 128.0, pitch_mean);
   EXPECT_FALSE(p->fallen());
   EXPECT_NEAR(g.time_s, 10.0, 1e-9);
   EXPECT_LT((g.base_position - g0.base_position).norm(), 0.005)
@@ -172,6 +175,7 @@ TEST(Plant, Mx28NoLoadSpeedMatchesDataSheet) {
   const double a0 = p->ground_truth().joint_angles[18];
   p->advance(0.2);
   const double speed = (p->ground_truth().joint_angles[18] - a0) / 0.2;
+  std::printf("no-load speed %.2f rpm\n", speed * kRpmPerRadS);
   EXPECT_NEAR(speed * kRpmPerRadS, 55.0, 5.5);
   // the reported velocity agrees
   EXPECT_NEAR(p->servo_state(18).velocity_rad_s, speed, 0.2);
@@ -187,6 +191,7 @@ TEST(Plant, Mx28StallTorqueMatchesDataSheet) {
     cmd.goal_position_rad = 1.0;  // far beyond the 11 deg where P = 32 saturates the duty
     p->set_servo_command(18, cmd);
     p->advance(0.3);
+    std::printf("stall at %.1f V: %.3f N*m\n", volts, pan_axis_torque_on_locked_neck(*p, lock));
     EXPECT_NEAR(pan_axis_torque_on_locked_neck(*p, lock), stall, 0.1 * stall);
     EXPECT_NEAR(p->servo_state(18).load_fraction, 1.0, 0.02);
   }
@@ -268,6 +273,7 @@ TEST(Plant, SidewaysPushChangesTheImuVisibly) {
     peak_rate = std::max(peak_rate, std::abs(p->imu().angular_rate_rad_s.x));
     push_seen = std::max(push_seen, p->ground_truth().push_force.y());
   }
+  std::printf("push: accel y peak change %.2f m/s^2, gyro roll-rate peak %.3f rad/s\n", peak, peak_rate);
   EXPECT_DOUBLE_EQ(push_seen, 8.0);
   EXPECT_GT(peak, 1.5) << "accelerometer y barely moved";
   EXPECT_GT(peak_rate, 0.1) << "gyro roll rate barely moved";
