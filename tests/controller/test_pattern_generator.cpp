@@ -31,7 +31,7 @@ struct Stats {
 };
 
 Stats run(WalkingPatternGenerator& g, const WalkCommand& cmd, double walk_time, double total,
-          AxisPair u_s = {}) {
+          ZeroedVector2d u_s = {}) {
   Stats s;
   WalkCommand stop = cmd;
   stop.walk = false;
@@ -172,6 +172,15 @@ TEST(PatternGenerator, SupervisoryTermEntersTheComDynamics) {
     EXPECT_DOUBLE_EQ(oa.com.x(), ob.com.x());
   }
   EXPECT_LT(dy_min, -1e-4);
+}
+
+TEST(PatternGenerator, TickInputDefaultsToZeroSupervisoryTerm) {
+  TickInput a{};
+  TickInput b{{0.1, 0, 0, true}, {}};
+  EXPECT_EQ(a.u_s, Eigen::Vector2d::Zero());
+  EXPECT_EQ(b.u_s, Eigen::Vector2d::Zero());
+  b.u_s = Eigen::Vector2d(1.0, 2.0);
+  EXPECT_EQ(b.u_s.y(), 2.0);
 }
 
 TEST(PatternGenerator, ResetRestartsAtAPose) {

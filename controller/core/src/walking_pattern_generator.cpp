@@ -141,8 +141,8 @@ TickOutput WalkingPatternGenerator::tick(const TickInput& in) {
   const bool covered = sample_zmp_reference(planner_, params_.zmp, t, T, ref_x_, ref_y_);
 
   const Eigen::Vector3d x = axis_x_.x, y = axis_y_.x;
-  const auto sx = preview_.step(axis_x_, ref_x_, in.u_s.x);
-  const auto sy = preview_.step(axis_y_, ref_y_, in.u_s.y);
+  const auto sx = preview_.step(axis_x_, ref_x_, in.u_s.x());
+  const auto sy = preview_.step(axis_y_, ref_y_, in.u_s.y());
   // ref buffers are sized N + 1 at construction, so both steps always succeed.
   const double zc = params_.preview.model.com_height;
   out.com = {x(0), y(0), zc};

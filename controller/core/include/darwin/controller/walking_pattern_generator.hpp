@@ -34,15 +34,23 @@ struct PatternGeneratorParams {
   double reach_margin = 0.02;
 };
 
-// Plain pair rather than an Eigen vector so that `TickInput{cmd, {}}` is zero, not uninitialised.
-struct AxisPair {
-  double x = 0;
-  double y = 0;
+// An Eigen::Vector2d whose default constructor zeroes, so that both `TickInput{}` and
+// `TickInput{cmd, {}}` carry a zero supervisory term (Eigen's own default leaves it uninitialised).
+struct ZeroedVector2d : Eigen::Vector2d {
+  ZeroedVector2d() : Eigen::Vector2d(0.0, 0.0) {}
+  ZeroedVector2d(double x, double y) : Eigen::Vector2d(x, y) {}
+  template <typename Derived>
+  ZeroedVector2d(const Eigen::MatrixBase<Derived>& v) : Eigen::Vector2d(v) {}  // NOLINT
+  template <typename Derived>
+  ZeroedVector2d& operator=(const Eigen::MatrixBase<Derived>& v) {
+    Eigen::Vector2d::operator=(v);
+    return *this;
+  }
 };
 
 struct TickInput {
   WalkCommand command;
-  AxisPair u_s;  // supervisory term per axis, enters eq. 11 as u = ... - u_s (COM jerk, m/s^3)
+  ZeroedVector2d u_s;  // supervisory term (x, y), enters eq. 11 as u = ... - u_s (COM jerk, m/s^3)
 };
 
 enum class TickStatus { Ok, IkFailed, PlanTooShort };
