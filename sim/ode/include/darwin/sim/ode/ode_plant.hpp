@@ -125,6 +125,9 @@ class OdePlant final : public Plant {
   double time_s() const override;
   ServoState servo_state(int index) const override;
   ImuState imu() const override;
+  // FSR cells at the sole corners (inset by fsr_inset_m), sole frame x forward, y left, origin at the
+  // sole's bottom centre: [0] front-left, [1] front-right, [2] rear-right, [3] rear-left. The real
+  // board's cell numbering is UNCONFIRMED (dynamixel-cm730-mx28.md §7); the bus side maps them.
   FootSensors foot(Foot foot) const override;
   double supply_voltage_v() const override;
   std::uint8_t buttons() const override;
