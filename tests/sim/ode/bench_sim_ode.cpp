@@ -1,8 +1,8 @@
 // bench_sim_ode: cost of one physics step of the ODE DARwIn-OP and the real-time factor, standing
 // and during a sideways push, at the default 1 ms step. Google Benchmark; the counters are
-//   us_per_step  - wall-clock microseconds per physics step
+//   s_per_step   - wall-clock time per physics step
 //   realtime_x   - simulated seconds per wall-clock second
-// Extra variants vary the QuickStep iteration count.
+// The argument is the QuickStep iteration count (10 = the default).
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -45,29 +45,11 @@ void run(benchmark::State& state, const std::string& scenario, double from_s, bo
 }
 
 void BM_Stand(benchmark::State& s) { run(s, "stand.yaml", 0.0, false); }
-void BM_NoSelf(benchmark::State& state) {
-  std::string err;
-  auto c = config("stand.yaml", 20); c.contact.self_collision = false;
-  auto plant = make_ode_plant(c, &err);
-  for (auto _ : state) plant->advance(0.001);
-}
-void BM_NoFric(benchmark::State& state) {
-  std::string err;
-  auto c = config("stand.yaml", 20); c.servo.coulomb_friction = 0;
-  auto plant = make_ode_plant(c, &err);
-  for (auto _ : state) plant->advance(0.001);
-}
-void BM_NoFricNoSelf(benchmark::State& state) {
-  std::string err;
-  auto c = config("stand.yaml", 20); c.servo.coulomb_friction = 0; c.contact.self_collision = false;
-  auto plant = make_ode_plant(c, &err);
-  for (auto _ : state) plant->advance(0.001);
-}
-BENCHMARK(BM_NoSelf); BENCHMARK(BM_NoFric); BENCHMARK(BM_NoFricNoSelf);
+
 void BM_Push(benchmark::State& s) { run(s, "push-sideways.yaml", 1.45, true); }
 
 }  // namespace
 
-BENCHMARK(BM_Stand)->Arg(20)->Arg(10)->Arg(30)->Arg(1)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK(BM_Push)->Arg(20)->Arg(10)->Arg(30)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_Stand)->Arg(10)->Arg(20)->Arg(30)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_Push)->Arg(10)->Arg(20)->Arg(30)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
 BENCHMARK_MAIN();
