@@ -9,6 +9,7 @@ if(TARGET darwin_controller_core)
     test_zmp_swing.cpp
     test_pattern_generator.cpp
     test_contracts.cpp
+    test_no_alloc.cpp
   )
   target_link_libraries(test_controller_core PRIVATE darwin_controller_core GTest::gtest_main)
   gtest_discover_tests(test_controller_core)

@@ -1,5 +1,6 @@
 #include "darwin/controller/leg_kinematics.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace darwin::controller {

@@ -1,5 +1,6 @@
 #include "darwin/controller/preview_control.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 

@@ -129,6 +129,7 @@ class FootstepPlanner {
   CommandStatus update(double now, const WalkCommand& command);
 
   // Gait state at time t (t should be >= now - retain). `hint` speeds up monotone sweeps.
+  // GaitSample::step points into steps() and is valid until the next update().
   GaitSample sample(double t, std::size_t* hint = nullptr) const;
 
   const std::vector<Footstep>& steps() const { return steps_; }

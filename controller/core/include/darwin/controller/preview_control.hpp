@@ -54,7 +54,7 @@ struct PreviewStep {
 
 class PreviewController {
  public:
-  // Rejects invalid model parameters, horizon < T (N = 0), q_error < 0, r_input <= 0, or a
+  // Rejects invalid model parameters, horizon < T (N = 0), q_error <= 0, r_input <= 0, or a
   // failed/inaccurate DARE (relative residual above 1e-8).
   static Result<PreviewController> create(const PreviewParams& params);
 

@@ -1,0 +1,47 @@
+// The per-tick path does not allocate: counts global operator new around a walk whose command
+// changes every tick (so the planner replans every tick). Dynamic-size Eigen objects would use
+// malloc directly and escape this counter; the tick path uses fixed-size Eigen types only.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+#include <vector>
+
+#include "darwin/controller/walking_pattern_generator.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace darwin::controller;
+
+TEST(PatternGenerator, TickDoesNotAllocate) {
+  auto g = std::move(*WalkingPatternGenerator::create({}));
+  for (int k = 0; k < 100; ++k) g.tick({{0.1, 0, 0, true}, {}});
+  long worst = 0;
+  int failures = 0;
+  for (int k = 0; k < 2000; ++k) {
+    TickInput in;
+    in.command = {0.1 + 0.05 * std::sin(k * 0.01), 0.02 * std::cos(k * 0.013), 0.3 * std::sin(k * 0.007),
+                  k < 1500};
+    in.u_s = Eigen::Vector2d(0.1, -0.1);
+    const long before = g_allocations.load();
+    const TickOutput o = g.tick(in);
+    worst = std::max(worst, g_allocations.load() - before);
+    failures += o.status != TickStatus::Ok;
+  }
+  EXPECT_EQ(worst, 0);
+  EXPECT_EQ(failures, 0);
+  const long before = g_allocations.load();
+  { std::vector<int> v(10); }
+  EXPECT_GT(g_allocations.load(), before);  // the counter does count
+}
