@@ -42,7 +42,15 @@ Bus::Bus(Plant& plant, BusConfig config, DarwinOptions options, FaultPlan faults
   busy_until_.assign(devices_.size(), BusTime{0});
   listeners_.reserve(devices_.size());
   power_cut_done_.assign(faults_.plan().power_cuts.size(), 0);
-  set_rail(cm730_->dxl_power());
+  if (options.start.dxl_power) {
+    cm730_->power_on_at_start();
+    for (auto& srv : servos_) {
+      if (options.start.goal) srv->start_holding(options.start.goal->at(srv->index()), options.start.torque_on);
+      else if (options.start.torque_on) srv->start_holding(std::nullopt, true);
+    }
+  } else {
+    set_rail(false);
+  }
   fire_events();
 }
 

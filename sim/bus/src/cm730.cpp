@@ -44,6 +44,11 @@ void Cm730::cut_dxl_power() {
   if (power_) power_(false);
 }
 
+void Cm730::power_on_at_start() {
+  mem_[cm::kDxlPower] = 1;
+  if (power_) power_(true);
+}
+
 void Cm730::update_from_plant() {
   mem_[cm::kButton] = plant_.buttons();
   const ImuState imu = plant_.imu();

@@ -74,6 +74,17 @@ void Mx28::on_power_up() {
   send_command();
 }
 
+void Mx28::start_holding(std::optional<std::uint16_t> goal, bool torque_on) {
+  if (!powered_) return;
+  if (goal) {
+    const std::uint16_t cw = peek_word(mx::kCwAngleLimit), ccw = peek_word(mx::kCcwAngleLimit);
+    const bool wheel = cw == 0 && ccw == 0;
+    poke_word(mx::kGoalPosition, wheel ? *goal : std::clamp(*goal, cw, ccw));
+  }
+  mem_[mx::kTorqueEnable] = torque_on ? 1 : 0;
+  send_command();
+}
+
 void Mx28::on_power_down() {
   command_.torque_enabled = false;
 }

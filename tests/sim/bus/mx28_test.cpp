@@ -378,3 +378,28 @@ TEST_F(Mx28Test, BroadcastPowerOnIsNotSeenByTheServosItPowers) {
 
 }  // namespace
 }  // namespace darwin::sim::test
+
+namespace darwin::sim::test {
+namespace {
+
+TEST_F(BusTest, StartStateStandingForScenarios) {
+  DarwinOptions o;
+  o.start.dxl_power = true;
+  o.start.torque_on = true;
+  std::array<std::uint16_t, kServoCount> goal;
+  goal.fill(2048);
+  goal[2] = 100;  // servo 3: below its CW limit 1195 -> clamped
+  o.start.goal = goal;
+  make({}, o);
+  EXPECT_TRUE(bus->cm730().dxl_power());
+  EXPECT_TRUE(plant.servo_power());
+  EXPECT_EQ(ask("FF FF 01 02 01 FB"), "FF FF 01 02 00 FC");
+  EXPECT_EQ(bus->servo(1).peek(protocols::mx28::kTorqueEnable), 1);
+  EXPECT_EQ(bus->servo(1).peek_word(protocols::mx28::kGoalPosition), 2048);
+  EXPECT_EQ(bus->servo(3).peek_word(protocols::mx28::kGoalPosition), 1195);
+  EXPECT_TRUE(plant.command(0).torque_enabled);
+  EXPECT_DOUBLE_EQ(plant.command(0).goal_position_rad, 0.0);
+}
+
+}  // namespace
+}  // namespace darwin::sim::test

@@ -43,11 +43,21 @@ struct BusConfig {
   std::optional<double> lockstep_period_s;     // set: advance the plant by this before each BULK_READ
 };
 
+// How the robot is found when the simulation starts. Default: as a real CM730 boots (rail off). A
+// plant scenario may instead start standing (ODE: servo_power / torque_on), as if a host had already
+// written DXL_POWER = 1 and the goal positions.
+struct StartState {
+  bool dxl_power = false;
+  bool torque_on = false;                                      // needs dxl_power
+  std::optional<std::array<std::uint16_t, kServoCount>> goal;  // counts; default: present position
+};
+
 struct DarwinOptions {
   bool fsr = false;  // FSR boards 111 / 112 present
   Cm730Options cm730;
   Mx28Options mx28;
   DxlOptions fsr_firmware;
+  StartState start;
 };
 
 // One status packet leaving the bus.

@@ -47,6 +47,8 @@ class Cm730 final : public Device {
   bool dxl_power() const;
   // Fault injection / power failure: the rail drops, DXL_POWER reads 0 (the host may switch it on again).
   void cut_dxl_power();
+  // Start-up shortcut (StartState): DXL_POWER = 1 as if the host had written it.
+  void power_on_at_start();
   // Refreshes button, IMU and voltage from the plant (the bus calls it after every plant step).
   void update_from_plant();
   std::uint16_t head_led() const;

@@ -16,6 +16,7 @@
 //    hands a ServoCommand to the plant.
 #include <array>
 #include <cstdint>
+#include <optional>
 
 #include "darwin/sim/bus/dxl_firmware.hpp"
 #include "darwin/sim/plant.hpp"
@@ -56,6 +57,9 @@ class Mx28 final : public DxlFirmware {
   std::uint8_t active_conditions() const { return conditions_; }
   bool alarm_led() const;  // some active condition is in ALARM_LED
   const ServoCommand& command() const { return command_; }
+  // Start-up shortcut (StartState): goal (counts, clamped to the angle limits; nullopt = present
+  // position) and torque, as if the host had written them. Needs the rail on.
+  void start_holding(std::optional<std::uint16_t> goal, bool torque_on);
 
  protected:
   std::uint8_t condition_bits() const override { return conditions_; }

@@ -1,0 +1,166 @@
+// darwin-sim: the simulated DARwIn-OP bus on a pty or a serial port. See sim/README.md.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include <utility>  // Boost 1.74 asio/awaitable.hpp needs std::exchange under C++20
+#include <boost/asio.hpp>
+
+#include "darwin/hil/serial_link.hpp"
+#include "darwin/protocols/packet.hpp"
+#include "darwin/sim/bus/bus.hpp"
+#include "darwin/sim/bus/ideal_plant.hpp"
+#include "options.hpp"
+#include "pty.hpp"
+#include "server.hpp"
+
+#ifdef DARWIN_SIM_HAVE_ODE
+#include "darwin/sim/ode/ground_truth_log.hpp"
+#include "darwin/sim/ode/ode_plant.hpp"
+#endif
+
+namespace {
+
+using namespace darwin;
+using namespace darwin::sim;
+using namespace darwin::sim::app;
+
+constexpr int kExitRuntime = 1;
+constexpr int kExitUsage = 2;
+constexpr int kExitFell = 3;
+
+int run(const SimOptions& opt) {
+  std::unique_ptr<Plant> plant;
+  DarwinOptions devices = opt.devices;
+  std::function<std::optional<int>()> on_step;
+#ifdef DARWIN_SIM_HAVE_ODE
+  ode::OdePlant* ode_plant = nullptr;
+  std::unique_ptr<ode::GroundTruthLog> log;
+  double last_log_s = -1e9;
+#endif
+  if (opt.plant == PlantKind::Ideal) {
+    plant = std::make_unique<IdealPlant>();
+  } else {
+#ifdef DARWIN_SIM_HAVE_ODE
+    ode::OdePlantConfig cfg;
+    cfg.seed = opt.seed;
+    cfg.scenario_path = opt.scenario;
+    std::string err;
+    auto p = ode::make_ode_plant(cfg, &err);
+    if (!p) {
+      std::cerr << "darwin-sim: error: ODE plant: " << err << "\n";
+      return opt.scenario.empty() ? kExitRuntime : kExitUsage;
+    }
+    ode_plant = p.get();
+    // A scenario may start the robot standing: the emulated firmware starts in the matching state.
+    const auto& sc = ode_plant->scenario();
+    devices.start.dxl_power = sc.servo_power;
+    devices.start.torque_on = sc.servo_power && sc.torque_on;
+    std::array<std::uint16_t, kServoCount> goal{};
+    for (int i = 0; i < kServoCount; ++i) goal[i] = static_cast<std::uint16_t>(sc.start_counts[i]);
+    devices.start.goal = goal;
+    if (!opt.log.empty()) {
+      log = ode::GroundTruthLog::open(opt.log, ode_plant->model(), &err);
+      if (!log) {
+        std::cerr << "darwin-sim: error: --log " << opt.log << ": " << err << "\n";
+        return kExitUsage;
+      }
+    }
+    plant = std::move(p);
+#endif
+  }
+
+  std::unique_ptr<Bus> bus;
+  try {
+    bus = std::make_unique<Bus>(*plant, opt.bus, devices, opt.faults);
+  } catch (const std::exception& e) {
+    std::cerr << "darwin-sim: error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  if (opt.verbose)
+    bus->set_packet_observer([](const InstructionPacket& p) {
+      std::cerr << "rx " << protocols::to_hex(p.raw) << "  " << protocols::instruction_name(p.instruction)
+                << " id " << int(p.id) << (p.checksum_ok ? "" : " BAD CHECKSUM") << "\n";
+    });
+
+#ifdef DARWIN_SIM_HAVE_ODE
+  if (ode_plant) {
+    on_step = [&, ode_plant]() -> std::optional<int> {
+      if (log && ode_plant->time_s() - last_log_s >= opt.period_s - 1e-9) {
+        last_log_s = ode_plant->time_s();
+        if (!log->write(*ode_plant)) {
+          std::cerr << "darwin-sim: error: --log " << opt.log << ": write failed\n";
+          return kExitRuntime;
+        }
+      }
+      if (opt.stop_on_fall && ode_plant->fallen()) {
+        std::cerr << "darwin-sim: the robot fell at t = " << ode_plant->fall_time_s().value_or(ode_plant->time_s())
+                  << " s (--stop-on-fall)\n";
+        return kExitFell;
+      }
+      return std::nullopt;
+    };
+  }
+#endif
+
+  boost::asio::io_context io;
+  std::unique_ptr<PtyEndpoint> pty;
+  int fd = -1;
+  if (!opt.pty_path.empty()) {
+    try {
+      pty = std::make_unique<PtyEndpoint>(opt.pty_path);
+    } catch (const std::exception& e) {
+      std::cerr << "darwin-sim: error: " << e.what() << "\n";
+      return kExitRuntime;
+    }
+    fd = pty->master_fd();
+    std::cerr << "darwin-sim: serving on " << opt.pty_path << " -> " << pty->slave_path() << "\n";
+  } else {
+    fd = ::open(opt.serial_device.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) {
+      std::cerr << "darwin-sim: error: --serial " << opt.serial_device << ": " << std::strerror(errno) << "\n";
+      return kExitRuntime;
+    }
+    hil::SerialOptions so;
+    so.baud = opt.serial_baud;
+    const auto r = hil::configure_serial_line(fd, opt.serial_baud, so, opt.serial_device);
+    if (!r.ok()) {
+      std::cerr << "darwin-sim: error: --serial " << opt.serial_device << ": " << r.message << "\n";
+      ::close(fd);
+      return kExitRuntime;
+    }
+    std::cerr << "darwin-sim: serving on " << opt.serial_device << " @ " << opt.serial_baud << " bit/s\n";
+  }
+  int code = 0;
+  {
+    Server server(io, *bus, fd, pty.get(), opt, on_step);
+    code = server.run();
+  }
+  if (pty) pty->remove_link();
+  if (opt.pty_path.empty()) ::close(fd);
+  return code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::optional<SimOptions> opt;
+  try {
+    opt = parse_options(argc, argv);
+  } catch (const UsageError& e) {
+    std::cerr << "darwin-sim: error: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  if (!opt) return 0;  // --help
+  try {
+    return run(*opt);
+  } catch (const std::exception& e) {
+    std::cerr << "darwin-sim: error: " << e.what() << "\n";
+    return kExitRuntime;
+  }
+}

@@ -1,0 +1,22 @@
+# Conformance tests of the real darwin-sim process over a pty (hil BusMaster / raw fd), the dxl tool
+# against it, and the pty latency benchmark (bench_sim_bus, not a ctest test).
+add_executable(test_sim_app conformance_test.cpp dxl_tool_test.cpp)
+target_link_libraries(test_sim_app PRIVATE darwin_hil darwin_protocols GTest::gtest_main Threads::Threads)
+target_compile_definitions(test_sim_app PRIVATE DARWIN_SIM_EXE="$<TARGET_FILE:darwin-sim>")
+if(TARGET dxl)
+  target_compile_definitions(test_sim_app PRIVATE DXL_EXE="$<TARGET_FILE:dxl>")
+  add_dependencies(test_sim_app dxl)
+else()
+  # Without the hil tool the dxl tests are skipped (they need its scan/power subcommands).
+  target_compile_definitions(test_sim_app PRIVATE DXL_EXE="")
+endif()
+if(TARGET darwin_sim_ode)
+  target_compile_definitions(test_sim_app PRIVATE DARWIN_SIM_TEST_HAVE_ODE=1)
+endif()
+add_dependencies(test_sim_app darwin-sim)
+gtest_discover_tests(test_sim_app DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 120)
+
+add_executable(bench_sim_bus bench_sim_bus.cpp)
+target_link_libraries(bench_sim_bus PRIVATE darwin_protocols Threads::Threads)
+target_compile_definitions(bench_sim_bus PRIVATE DARWIN_SIM_EXE="$<TARGET_FILE:darwin-sim>")
+add_dependencies(bench_sim_bus darwin-sim)
