@@ -9,8 +9,8 @@ preview:                # Katayama integral-type preview control, gains from the
   r: 1.0e-6             # weight on the COM jerk increment
 
 step:                   # footstep planner (paper 2.1) and swing foot (2.3)
-  single_support: 0.24  # T_ss (s)
-  double_support: 0.06  # T_ds (s)
+  single_support: 0.25  # T_ss (s)
+  double_support: 0.10  # T_ds (s)
   height: 0.03          # swing lift Z_g (m)
   swing_alpha: 0.25     # initial/terminal phase fraction of T_ss
   half_separation: 0.042  # d: lateral distance of each foot from the walk frame (m)

@@ -17,3 +17,7 @@ if(TARGET darwin_controller_core)
   add_executable(bench_controller_core bench_controller_core.cpp)
   target_link_libraries(bench_controller_core PRIVATE darwin_controller_core benchmark::benchmark)
 endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop/CMakeLists.txt)
+  add_subdirectory(closed_loop)
+endif()
