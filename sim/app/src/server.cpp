@@ -117,17 +117,27 @@ void Server::feed(const std::uint8_t* data, std::size_t n) {
 }
 
 void Server::deliver(const BusOutput& out, BusTime t) {
+  // Packets due now go out in one write (a 21-device BULK_READ is one syscall, not 21).
+  std::size_t run_start = 0, run_size = 0;
+  auto flush_run = [&] {
+    if (run_size) write_bytes(out.bytes().data() + run_start, run_size);
+    run_size = 0;
+  };
   for (const auto& p : out.packets()) {
     const auto bytes = out.bytes(p);
     if (options_.verbose)
       std::cerr << "tx " << protocols::to_hex(bytes) << (p.at > t ? " (scheduled)" : "") << "\n";
     if (!connected_) continue;
     if (p.at <= t && pending_.empty()) {
-      write_bytes(bytes.data(), bytes.size());
+      if (run_size && run_start + run_size != p.offset) flush_run();
+      if (!run_size) run_start = p.offset;
+      run_size += p.size;
     } else {
+      flush_run();
       pending_.emplace(p.at, protocols::Bytes(bytes.begin(), bytes.end()));
     }
   }
+  flush_run();
   if (!pending_.empty()) arm_reply_timer();
 }
 
