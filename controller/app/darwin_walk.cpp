@@ -184,7 +184,7 @@ int main(int argc, char** argv) {
   app::CsvLog run_log;
   std::vector<std::string> columns{"t", "zmp_ref_x", "zmp_ref_y", "com_ref_x", "com_ref_y", "zmp_meas_x", "zmp_meas_y",
                                    "u_s_x", "u_s_y", "phase", "cmd_vx", "cmd_vy", "cmd_wz", "roll_est", "pitch_est",
-                                   "imu_valid", "joints_valid"};
+                                   "imu_valid", "joints_valid", "t_run"};
   for (int i = 0; i < io::kJoints; ++i) columns.push_back("q_cmd_" + std::to_string(i + 1));
   if (!log_path.empty()) {
     std::string err;
@@ -300,7 +300,8 @@ int main(int argc, char** argv) {
       std::vector<double> row{t, out.zmp_reference.x(), out.zmp_reference.y(), out.com.x(), out.com.y(),
                               zmp_meas_x, zmp_meas_y, in.u_s.x(), in.u_s.y(), static_cast<double>(out.phase),
                               command.vx, command.vy, command.yaw_rate, trunk.roll(), trunk.pitch(),
-                              state.imu_valid ? 1.0 : 0.0, static_cast<double>(state.devices_answered)};
+                              state.imu_valid ? 1.0 : 0.0, static_cast<double>(state.devices_answered),
+                              static_cast<double>(move_ticks + settle_ticks + k) * T};
       row.insert(row.end(), pose.begin(), pose.end());
       if (!run_log.row(row)) {
         std::fprintf(stderr, "darwin-walk: %s; stopping the walk\n", run_log.error().c_str());
