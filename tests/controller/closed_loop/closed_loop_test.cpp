@@ -1,0 +1,266 @@
+// darwin-walk walking darwin-sim's ODE DARwIn-OP through the byte-exact bus, in lockstep, exactly as
+// it would walk the real robot. Every verdict comes from the simulator's ground-truth log, never from
+// the controller's own belief.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <sstream>
+
+#include "sim_process.hpp"
+
+namespace {
+
+using darwin::sim::apptest::Process;
+using darwin::sim::apptest::SimProcess;
+using namespace std::chrono_literals;
+
+// A CSV file as numeric columns by name (non-numeric cells read as NaN).
+struct Table {
+  std::map<std::string, std::vector<double>> columns;
+  std::size_t rows = 0;
+  const std::vector<double>& col(const std::string& name) const {
+    const auto it = columns.find(name);
+    if (it == columns.end()) throw std::runtime_error("no column " + name);
+    return it->second;
+  }
+};
+
+Table read_csv(const std::filesystem::path& path) {
+  Table t;
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) return t;
+  std::vector<std::string> names;
+  std::stringstream hs(line);
+  for (std::string n; std::getline(hs, n, ',');) names.push_back(n);
+  while (std::getline(in, line)) {
+    std::stringstream ls(line);
+    std::size_t i = 0;
+    for (std::string cell; i < names.size(); ++i) {
+      if (!std::getline(ls, cell, ',')) cell.clear();
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      t.columns[names[i]].push_back(end != cell.c_str() ? v : std::nan(""));
+    }
+    ++t.rows;
+  }
+  return t;
+}
+
+struct WalkRun {
+  int exit_code = -1;
+  std::string walk_stderr, walk_stdout;
+  Table truth, controller;
+};
+
+WalkRun run_walk(const std::vector<std::string>& walk_args, const std::vector<std::string>& sim_extra = {}) {
+  std::vector<std::string> sim_args{"--plant", "ode", "--clock", "lockstep"};
+  WalkRun run;
+  const auto dir = darwin::sim::apptest::make_temp_dir();
+  const auto truth_path = dir / "truth.csv", ctl_path = dir / "controller.csv";
+  sim_args.insert(sim_args.end(), {"--log", truth_path.string()});
+  sim_args.insert(sim_args.end(), sim_extra.begin(), sim_extra.end());
+  {
+    SimProcess sim(sim_args, /*ideal_lockstep=*/false);
+    std::vector<std::string> args{"--port", sim.link(), "--clock", "lockstep", "--log", ctl_path.string()};
+    args.insert(args.end(), walk_args.begin(), walk_args.end());
+    Process walk(DARWIN_WALK_EXE, args, dir, "darwin-walk");
+    run.exit_code = walk.wait(300s);
+    run.walk_stderr = walk.stderr_text();
+    run.walk_stdout = walk.stdout_text();
+  }  // darwin-sim stops here, flushing its log
+  run.truth = read_csv(truth_path);
+  run.controller = read_csv(ctl_path);
+  std::filesystem::remove_all(dir);
+  return run;
+}
+
+bool fell(const Table& truth) {
+  for (double f : truth.col("fallen"))
+    if (f == 1.0) return true;
+  return false;
+}
+
+// Displacement and heading change of the trunk between the first and last ground-truth rows,
+// expressed in the robot's initial heading frame.
+struct Progress {
+  double forward = 0, left = 0, heading = 0;
+};
+Progress progress(const Table& truth) {
+  const auto &x = truth.col("base_x"), &y = truth.col("base_y"), &yaw = truth.col("yaw");
+  const double dx = x.back() - x.front(), dy = y.back() - y.front(), y0 = yaw.front();
+  double turned = 0;  // unwrapped
+  for (std::size_t i = 1; i < yaw.size(); ++i) turned += std::remainder(yaw[i] - yaw[i - 1], 2 * std::numbers::pi);
+  return {std::cos(y0) * dx + std::sin(y0) * dy, -std::sin(y0) * dx + std::cos(y0) * dy, turned};
+}
+
+// Measured centre of pressure (ground truth) against the controller's ZMP reference, both in the
+// controller's walk frame (aligned at the first walking tick by the COM), RMS in metres.
+double cop_vs_zmp_reference_rms(const WalkRun& run) {
+  const auto &tr = run.controller.col("t_run"), &zx = run.controller.col("zmp_ref_x"), &zy = run.controller.col("zmp_ref_y");
+  const auto &cx = run.controller.col("com_ref_x"), &cy = run.controller.col("com_ref_y"), &phase = run.controller.col("phase");
+  const auto &tt = run.truth.col("t"), &px = run.truth.col("cop_x"), &py = run.truth.col("cop_y");
+  const auto &gx = run.truth.col("com_x"), &gy = run.truth.col("com_y");
+  const auto &fl = run.truth.col("force_l"), &fr = run.truth.col("force_r");
+  auto truth_row = [&](double t) {
+    std::size_t i = std::lower_bound(tt.begin(), tt.end(), t - 1e-6) - tt.begin();
+    return std::min(i, tt.size() - 1);
+  };
+  if (tr.empty()) return NAN;
+  const std::size_t i0 = truth_row(tr.front() + 0.01);
+  const double ox = gx[i0] - cx.front(), oy = gy[i0] - cy.front();
+  double sum = 0;
+  long n = 0;
+  for (std::size_t k = 0; k < tr.size(); ++k) {
+    if (phase[k] == 0) continue;  // standing
+    const std::size_t i = truth_row(tr[k] + 0.01);
+    if (std::isnan(px[i]) || fl[i] + fr[i] < 1.0) continue;  // no CoP without ground contact
+    sum += std::pow(px[i] - ox - zx[k], 2) + std::pow(py[i] - oy - zy[k], 2);
+    ++n;
+  }
+  return n ? std::sqrt(sum / static_cast<double>(n)) : NAN;
+}
+
+void report(const char* name, const WalkRun& run) {
+  const auto p = progress(run.truth);
+  std::printf("[closed loop] %s: forward %.3f m, left %.3f m, heading %+.3f rad, CoP-vs-ZMP-ref RMS %.1f mm, exit %d\n%s",
+              name, p.forward, p.left, p.heading, 1000 * cop_vs_zmp_reference_rms(run), run.exit_code,
+              run.walk_stdout.c_str());
+}
+
+}  // namespace
+
+TEST(ClosedLoop, WalksForwardAtTenCentimetresPerSecondForThirtySeconds) {
+  const auto run = run_walk({"--walk", "0.1,0,0@30"});
+  report("forward 0.1 m/s x 30 s", run);
+  ASSERT_EQ(run.exit_code, 0) << run.walk_stderr;
+  EXPECT_FALSE(fell(run.truth));
+  const auto p = progress(run.truth);
+  EXPECT_NEAR(p.forward, 3.0, 0.6);
+  EXPECT_LT(std::abs(p.left), 0.6) << "drifted sideways";
+  EXPECT_LT(std::abs(p.heading), 0.3) << "turned while walking straight";
+}
+
+TEST(ClosedLoop, WalksSidewaysAtFiveCentimetresPerSecond) {
+  const auto run = run_walk({"--walk", "0,0.05,0@20"});
+  report("sideways 0.05 m/s x 20 s", run);
+  ASSERT_EQ(run.exit_code, 0) << run.walk_stderr;
+  EXPECT_FALSE(fell(run.truth));
+  const auto p = progress(run.truth);
+  EXPECT_NEAR(p.left, 1.0, 0.2);
+  EXPECT_LT(std::abs(p.heading), 0.3);
+}
+
+TEST(ClosedLoop, TurnsAtPointThreeRadiansPerSecond) {
+  const auto run = run_walk({"--walk", "0,0,0.3@20"});
+  report("turn 0.3 rad/s x 20 s", run);
+  ASSERT_EQ(run.exit_code, 0) << run.walk_stderr;
+  EXPECT_FALSE(fell(run.truth));
+  EXPECT_NEAR(progress(run.truth).heading, 6.0, 1.2);
+}
+
+// ---- bad input: one clear line, non-zero exit, and not a single motion command on the bus --------
+
+namespace {
+
+struct Refusal {
+  int exit_code = -1;
+  std::string stderr_text, sim_log;
+};
+
+// Runs darwin-walk with `args` against a verbose ideal-plant darwin-sim (optionally with sim flags).
+Refusal refuse(const std::vector<std::string>& args, const std::vector<std::string>& sim_extra = {}, bool with_port = true) {
+  std::vector<std::string> sim_args{"--plant", "ideal", "--clock", "lockstep", "-v"};
+  sim_args.insert(sim_args.end(), sim_extra.begin(), sim_extra.end());
+  SimProcess sim(sim_args, false);
+  std::vector<std::string> all;
+  if (with_port) all = {"--port", sim.link(), "--clock", "lockstep"};
+  all.insert(all.end(), args.begin(), args.end());
+  Process walk(DARWIN_WALK_EXE, all, sim.dir(), "darwin-walk");
+  Refusal r;
+  r.exit_code = walk.wait(60s);
+  r.stderr_text = walk.stderr_text();
+  std::this_thread::sleep_for(100ms);
+  r.sim_log = sim.process().stderr_text();
+  return r;
+}
+
+bool one_line(const std::string& s) { return !s.empty() && s.find('\n') == s.size() - 1; }
+
+// Motion commands: any SYNC_WRITE, or any WRITE to a servo or to broadcast.
+bool sent_motion(const std::string& sim_log) {
+  std::istringstream in(sim_log);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("rx ", 0) != 0) continue;
+    if (line.find("SYNC_WRITE") != std::string::npos || line.find("REG_WRITE") != std::string::npos) return true;
+    const auto w = line.find("WRITE id ");
+    if (w != std::string::npos && std::stoi(line.substr(w + 9)) != 200) return true;
+  }
+  return false;
+}
+
+std::string write_file(const std::filesystem::path& dir, const std::string& name, const std::string& text) {
+  const auto p = dir / name;
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+}  // namespace
+
+TEST(DarwinWalkRefuses, NegativeComHeight) {
+  const auto dir = darwin::sim::apptest::make_temp_dir();
+  const auto r = refuse({"--config", write_file(dir, "bad.yaml", "com_height: -0.2\n"), "--walk", "0.1,0,0@2"});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_TRUE(one_line(r.stderr_text)) << r.stderr_text;
+  EXPECT_NE(r.stderr_text.find("com_height"), std::string::npos) << r.stderr_text;
+  EXPECT_FALSE(sent_motion(r.sim_log));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(DarwinWalkRefuses, MissingConfigFile) {
+  const auto r = refuse({"--config", "/nonexistent/walk.yaml"});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_TRUE(one_line(r.stderr_text)) << r.stderr_text;
+  EXPECT_FALSE(sent_motion(r.sim_log));
+}
+
+TEST(DarwinWalkRefuses, UnreachableStepLength) {
+  const auto dir = darwin::sim::apptest::make_temp_dir();
+  auto r = refuse({"--config", write_file(dir, "far.yaml", "step: {max_forward: 0.3}\n")});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_TRUE(one_line(r.stderr_text)) << r.stderr_text;
+  EXPECT_FALSE(sent_motion(r.sim_log));
+  // A command needing longer steps than configured is refused too.
+  r = refuse({"--walk", "2.0,0,0@5"});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_TRUE(one_line(r.stderr_text)) << r.stderr_text;
+  EXPECT_NE(r.stderr_text.find("max_forward"), std::string::npos) << r.stderr_text;
+  EXPECT_FALSE(sent_motion(r.sim_log));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(DarwinWalkRefuses, PortThatDoesNotExist) {
+  const auto r = refuse({"--port", "/dev/does-not-exist", "--walk", "0.1,0,0@2"}, {}, /*with_port=*/false);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_TRUE(one_line(r.stderr_text)) << r.stderr_text;
+  EXPECT_NE(r.stderr_text.find("/dev/does-not-exist"), std::string::npos);
+}
+
+TEST(DarwinWalkRefuses, BusWithAMissingServo) {
+  const auto r = refuse({"--walk", "0.1,0,0@2"}, {"--silent", "7"});
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_TRUE(one_line(r.stderr_text)) << r.stderr_text;
+  EXPECT_NE(r.stderr_text.find("7 (R_HIP_YAW)"), std::string::npos) << r.stderr_text;
+  EXPECT_FALSE(sent_motion(r.sim_log)) << r.sim_log;
+}
+
+TEST(DarwinWalkRefuses, SentMotionDetectorCanSeeMotion) {
+  // The refusal tests are only meaningful if a normal start is visible in the same log.
+  const auto r = refuse({"--walk", "0,0,0@0.2"});
+  EXPECT_EQ(r.exit_code, 0) << r.stderr_text;
+  EXPECT_TRUE(sent_motion(r.sim_log));
+}
