@@ -29,7 +29,6 @@ Server::Server(asio::io_context& io, Bus& bus, int fd, PtyEndpoint* pty, const S
 }
 
 Server::~Server() {
-  boost::system::error_code ec;
   sd_.release();  // the fd belongs to the PtyEndpoint / main
 }
 
