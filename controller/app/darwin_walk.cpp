@@ -126,10 +126,20 @@ io::JointTargets make_targets(const app::WalkConfig& cfg, const std::array<doubl
   return t;
 }
 
-// Whole-robot pose (servo angles by ID) for a pattern-generator output.
-std::array<double, io::kJoints> full_pose(const app::WalkConfig& cfg, const TickOutput& out) {
+// Whole-robot pose (servo angles by ID) for a pattern-generator output, the leg goals offset by the
+// servo compliance compensation.
+// Balance feedback offsets (from the IMU) are added when `balance` is given.
+std::array<double, io::kJoints> full_pose(const app::WalkConfig& cfg, const ComplianceParams& compliance,
+                                          const PatternGeneratorParams& gen, const TickOutput& out,
+                                          const TrunkAttitude* balance = nullptr) {
   std::array<double, io::kJoints> pose = cfg.upper_body_pose_rad;
-  for (int k = 0; k < 12; ++k) pose[6 + k] = out.servo_angles[k];
+  ComplianceOffsets c = compliance_offsets(out, gen.leg, compliance);
+  if (balance) {
+    const BalanceOffsets b = balance_offsets(*balance, cfg.balance, c.load_left);
+    for (int j = 0; j < kLegJointCount; ++j) c.left[j] += b.left[j], c.right[j] += b.right[j];
+  }
+  const auto legs = compensated_servo_angles(out, c);
+  for (int k = 0; k < 12; ++k) pose[6 + k] = legs[k];
   return pose;
 }
 
@@ -164,6 +174,7 @@ int main(int argc, char** argv) {
     if (auto err = app::load_walk_config(config_path, cfg); !err.empty()) return fail(kExitUsage, err);
   if (auto err = app::validate(cfg); !err.empty()) return fail(kExitUsage, "config: " + err);
   auto generator = WalkingPatternGenerator::create(cfg.generator);
+  const ComplianceParams compliance = cfg.compliance_params();
   if (!generator) return fail(kExitUsage, "config: " + generator.error());
   if (print_gains) {
     std::printf("%s\n", format_gains(generator->preview().gains(), 16).c_str());
@@ -186,6 +197,8 @@ int main(int argc, char** argv) {
                                    "u_s_x", "u_s_y", "phase", "cmd_vx", "cmd_vy", "cmd_wz", "roll_est", "pitch_est",
                                    "imu_valid", "joints_valid", "t_run"};
   for (int i = 0; i < io::kJoints; ++i) columns.push_back("q_cmd_" + std::to_string(i + 1));
+  // Leg joints as planned, before the compliance offsets (q_cmd = q_plan + offset).
+  for (int i = 7; i <= 18; ++i) columns.push_back("q_plan_" + std::to_string(i));
   if (!log_path.empty()) {
     std::string err;
     if (!run_log.open(log_path, columns, err)) return fail(kExitUsage, err);
@@ -232,7 +245,7 @@ int main(int argc, char** argv) {
   // Glide from wherever the servos are to the standing pose, then settle (framework start-up §6.1).
   generator->reset();
   const TickOutput standing = generator->tick({});
-  const auto stand_pose = full_pose(cfg, standing);
+  const auto stand_pose = full_pose(cfg, compliance, cfg.generator, standing);
   const auto& start = robot.initial_position_rad();
   const int move_ticks = static_cast<int>(std::ceil(cfg.startup_move_time / T));
   const int settle_ticks = static_cast<int>(std::ceil(cfg.startup_settle_time / T));
@@ -279,7 +292,13 @@ int main(int argc, char** argv) {
       exit_code = kExitRobot;
       exit_reason = std::string("pattern generator: ") + to_string(out.status);
     }
-    pose = full_pose(cfg, out);
+    TrunkAttitude attitude;
+    if (trunk.initialised() && state.imu_valid) {
+      attitude.roll = trunk.roll(), attitude.pitch = trunk.pitch();
+      attitude.roll_rate = state.angular_rate_rad_s.x, attitude.pitch_rate = state.angular_rate_rad_s.y;
+      attitude.planned_pitch = cfg.generator.torso_pitch;
+    }
+    pose = full_pose(cfg, compliance, cfg.generator, out, &attitude);
     if (!exchange(pose)) return fail(kExitBus, "lost the robot: " + bus_error + " (" + std::to_string(bus_failures) + " periods in a row)");
 
     // Measured ZMP (cart-table, from the IMU) in the world frame, rotated by the planned torso heading.
@@ -303,6 +322,7 @@ int main(int argc, char** argv) {
                               state.imu_valid ? 1.0 : 0.0, static_cast<double>(state.devices_answered),
                               static_cast<double>(move_ticks + settle_ticks + k) * T};
       row.insert(row.end(), pose.begin(), pose.end());
+      row.insert(row.end(), out.servo_angles.begin(), out.servo_angles.end());
       if (!run_log.row(row)) {
         std::fprintf(stderr, "darwin-walk: %s; stopping the walk\n", run_log.error().c_str());
         run_log.close();

@@ -17,6 +17,12 @@ WalkConfig::WalkConfig() {
   for (int i = 0; i < io::kJoints; ++i) upper_body_pose_rad[i] = p::servo_counts_to_radians(p::kWalkReadyCounts[i]);
 }
 
+ComplianceParams WalkConfig::compliance_params() const {
+  ComplianceParams c = compliance;
+  for (auto& k : c.stiffness) k = mx28_stiffness(leg_p_gain, stall_torque);
+  return c;
+}
+
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
@@ -117,6 +123,35 @@ std::string load_walk_config(const std::string& path, WalkConfig& c) {
          section(n, k, {{"leg_p", u8(c.leg_p_gain)}, {"leg_i", u8(c.leg_i_gain)}, {"leg_d", u8(c.leg_d_gain)},
                         {"arm_p", u8(c.arm_p_gain)}, {"head_p", u8(c.head_p_gain)}});
        }},
+      {"compliance", [&](const YAML::Node& n, const std::string& k) {
+         auto& cc = c.compliance;
+         section(n, k, {{"gain", num(cc.gain)},
+                        {"stall_torque", num(c.stall_torque)},
+                        {"total_mass", num(cc.total_mass)},
+                        {"leg_mass", [&](const YAML::Node& v, const std::string& kk) {
+                           if (!v.IsSequence() || v.size() != 4) throw ConfigError{kk + ": expected [hip, thigh, shank, ankle_foot] (kg)" + where(v)};
+                           for (int i = 0; i < 4; ++i) cc.leg_mass[i] = number(v[i], kk);
+                         }},
+                        {"max_offset_deg", deg(cc.max_offset)}});
+       }},
+      {"balance", [&](const YAML::Node& n, const std::string& k) {
+         auto& b = c.balance;
+         auto pair = [](BalanceGains& dst) {
+           return [&dst](const YAML::Node& v, const std::string& kk) {
+             if (!v.IsSequence() || v.size() != 2) throw ConfigError{kk + ": expected [angle_gain, rate_gain]" + where(v)};
+             dst.angle = number(v[0], kk), dst.rate = number(v[1], kk);
+           };
+         };
+         section(n, k, {{"hip_roll", pair(b.hip_roll)}, {"ankle_roll", pair(b.ankle_roll)},
+                        {"hip_pitch", pair(b.hip_pitch)}, {"knee", pair(b.knee)},
+                        {"ankle_pitch", pair(b.ankle_pitch)},
+                        {"max_offset_deg", deg(b.max_offset)},
+                        {"stance_only", [&](const YAML::Node& v, const std::string& kk) {
+                           try { b.stance_only = v.as<bool>(); } catch (const YAML::Exception&) {
+                             throw ConfigError{kk + ": true or false" + where(v)};
+                           }
+                         }}});
+       }},
       {"upper_body_deg", [&](const YAML::Node& n, const std::string& k) {
          if (!n.IsMap()) throw ConfigError{k + ": expected a mapping of joint name to degrees" + where(n)};
          for (const auto& kv : n) {
@@ -167,6 +202,10 @@ std::string validate(const WalkConfig& c) {
   if (!(c.stop_timeout > 0)) return "safety.stop_timeout must be positive";
   if (!(c.fall_tilt_rad > 0)) return "safety.fall_tilt_deg must be positive";
   if (!(c.tilt_filter_time_constant > 0)) return "safety.tilt_filter_time_constant must be positive";
+  if (!(c.stall_torque > 0)) return "compliance.stall_torque must be positive";
+  if (c.leg_p_gain == 0) return "gains.leg_p must be > 0 (the legs would be limp)";
+  if (auto e = darwin::controller::validate(c.compliance_params()); !e.empty()) return e;
+  if (auto e = darwin::controller::validate(c.balance); !e.empty()) return e;
   if (c.imu.gyro.dps_per_count <= 0) return "imu.gyro_dps_per_count must be positive";
   return {};
 }

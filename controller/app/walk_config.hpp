@@ -5,6 +5,8 @@
 #include <array>
 #include <string>
 
+#include "darwin/controller/balance.hpp"
+#include "darwin/controller/compliance.hpp"
 #include "darwin/controller/io/dxl_robot.hpp"
 #include "darwin/controller/walking_pattern_generator.hpp"
 
@@ -15,6 +17,11 @@ struct WalkConfig {
   protocols::ImuConvention imu;
   std::uint8_t leg_p_gain = 32, leg_i_gain = 0, leg_d_gain = 0;
   std::uint8_t arm_p_gain = 8, head_p_gain = 8;
+  // Servo compliance compensation (core/compliance.hpp). Its stiffness is derived from the leg P
+  // gains and the stall torque when the walk starts (compliance_params()).
+  ComplianceParams compliance;
+  double stall_torque = 2.5;        // N m, MX-28 at 12 V (data sheet)
+  BalanceParams balance;            // IMU tilt/rate feedback on the leg goals (core/balance.hpp)
   // Servo angles (rad, servo convention, index = ID - 1) held by the arms and head; legs ignored.
   std::array<double, io::kJoints> upper_body_pose_rad{};
   double startup_move_time = 2.0;   // s, glide from where the servos are to the standing pose
@@ -25,6 +32,8 @@ struct WalkConfig {
   int max_consecutive_bus_failures = 20;
 
   WalkConfig();
+  // `compliance` with the stiffness of each leg joint from its P gain and stall_torque.
+  ComplianceParams compliance_params() const;
 };
 
 // Loads `path` over the defaults. Returns an empty string on success, else one line saying what is
