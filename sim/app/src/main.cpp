@@ -1,5 +1,7 @@
 // darwin-sim: the simulated DARwIn-OP bus on a pty or a serial port. See sim/README.md.
 #include <fcntl.h>
+#include <sched.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -107,6 +109,17 @@ int run(const SimOptions& opt) {
     };
   }
 #endif
+
+  if (opt.rt_priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = opt.rt_priority;
+    if (::sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+      std::cerr << "darwin-sim: error: --rt-priority " << opt.rt_priority << ": " << std::strerror(errno)
+                << " (needs CAP_SYS_NICE or an rtprio limit, see ulimit -r)\n";
+      return kExitRuntime;
+    }
+    ::mlockall(MCL_CURRENT | MCL_FUTURE);  // best effort: no page faults on the reply path
+  }
 
   boost::asio::io_context io;
   std::unique_ptr<PtyEndpoint> pty;

@@ -89,6 +89,10 @@ std::optional<SimOptions> parse_options(int argc, char** argv) {
   app.add_option("--inter-byte-timeout", inter_byte, "Gap in ms after which a partial packet is abandoned (default 100)")
       ->type_name("MS")->group("Simulation");
   app.add_flag("-v,--verbose", o.verbose, "Print every packet and reply to stderr")->group("Simulation");
+  std::string rt_priority = "0";
+  app.add_option("--rt-priority", rt_priority, "Run under SCHED_FIFO at this priority (1..99; needs CAP_SYS_NICE or an\n"
+                                               "rtprio limit) so a loaded machine does not delay replies; 0 = normal (default)")
+      ->type_name("N")->group("Simulation");
 
   app.add_option("--gyro-scale", gyro, "UNCONFIRMED gyro sensitivity: firmware (0.448 dps/count, default), older\n"
                                        "(0.896), webots (3.125) or a number in dps/count")
@@ -174,6 +178,11 @@ std::optional<SimOptions> parse_options(int argc, char** argv) {
     o.seed_given = true;
   }
 
+  {
+    const double prio = in_range(rt_priority, "--rt-priority", 0, 99);
+    if (prio != std::floor(prio)) throw UsageError("--rt-priority: '" + rt_priority + "' is not a whole number");
+    o.rt_priority = static_cast<int>(prio);
+  }
   if (gyro == "firmware")
     o.devices.cm730.imu.gyro.dps_per_count = protocols::GyroScale::kFirmwareL3G4200D250dps;
   else if (gyro == "older")

@@ -39,6 +39,7 @@ struct SimOptions {
   bool stop_on_fall = false;
 
   bool verbose = false;
+  int rt_priority = 0;  // > 0: run under SCHED_FIFO at this priority
 };
 
 class UsageError : public std::runtime_error {

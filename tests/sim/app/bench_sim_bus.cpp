@@ -1,7 +1,11 @@
 // bench_sim_bus: reply latency of darwin-sim over its pty (request written -> reply fully read), lockstep
 // clock, ideal plant. Prints p50 / p99 / max for a 2-byte READ and for the 21-device BULK_READ
 // (CM730 30 bytes from 24 + 20 servos x 6 bytes from 36). Not a ctest test; target p99 < 200 us.
+// Runs twice: darwin-sim and this client at normal priority, then (if permitted) both under SCHED_FIFO
+// (darwin-sim --rt-priority), which keeps other load on the machine from delaying the replies.
 //   bench_sim_bus [iterations]
+#include <sched.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -37,16 +41,15 @@ Figures measure(RawPort& port, const protocols::Bytes& req, std::size_t reply_by
   return {pct(0.50), pct(0.99), us.back()};
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  const int iterations = argc > 1 ? std::atoi(argv[1]) : 5000;
-  SimProcess sim;
+bool run(int iterations, bool realtime) {
+  std::vector<std::string> extra;
+  if (realtime) extra = {"--rt-priority", "50"};
+  SimProcess sim(extra);
   RawPort port(sim.link());
   port.write(H("FF FF C8 04 03 18 01 17"));  // DXL power on
   if (port.read_n(6).size() != 6) {
     std::fprintf(stderr, "bench_sim_bus: no reply from darwin-sim\n");
-    return 1;
+    return false;
   }
   protocols::Bytes read_req, bulk_req;
   protocols::encode_read(read_req, 1, protocols::mx28::kPresentPosition, 2);
@@ -57,9 +60,24 @@ int main(int argc, char** argv) {
 
   const Figures r = measure(port, read_req, 8, iterations);
   const Figures b = measure(port, bulk_req, 36 + 20 * 12, iterations);
-  std::printf("darwin-sim over pty, --plant ideal --clock lockstep, %d iterations each\n", iterations);
-  std::printf("READ 2 bytes (ID 1)        : p50 %7.1f us  p99 %7.1f us  max %8.1f us\n", r.p50, r.p99, r.max);
-  std::printf("BULK_READ 21 devices (276 B): p50 %7.1f us  p99 %7.1f us  max %8.1f us\n", b.p50, b.p99, b.max);
-  std::printf("target p99 < 200 us: %s\n", (r.p99 < 200 && b.p99 < 200) ? "met" : "NOT met");
-  return 0;
+  std::printf("darwin-sim over pty, --plant ideal --clock lockstep%s, %d iterations each\n",
+              realtime ? ", darwin-sim and client SCHED_FIFO" : ", normal priority", iterations);
+  std::printf("  READ 2 bytes (ID 1)         : p50 %7.1f us  p99 %7.1f us  max %8.1f us\n", r.p50, r.p99, r.max);
+  std::printf("  BULK_READ 21 devices (276 B): p50 %7.1f us  p99 %7.1f us  max %8.1f us\n", b.p50, b.p99, b.max);
+  std::printf("  target p99 < 200 us: %s\n", (r.p99 < 200 && b.p99 < 200) ? "met" : "NOT met");
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int iterations = argc > 1 ? std::atoi(argv[1]) : 5000;
+  if (!run(iterations, false)) return 1;
+  sched_param sp{};
+  sp.sched_priority = 50;
+  if (::sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+    std::printf("(SCHED_FIFO not permitted here: realtime run skipped)\n");
+    return 0;
+  }
+  return run(iterations, true) ? 0 : 1;
 }

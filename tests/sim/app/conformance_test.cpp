@@ -324,6 +324,9 @@ TEST(DarwinSimConformance, BadArgumentsGiveOneErrorLine) {
       {"--pty", (dir / "x").string(), "--serial", "/dev/null"},
       {"--pty", (dir / "x").string(), "--plant", "ideal", "--scenario", "s.yaml"},
       {"--pty", (dir / "x").string(), "--mx28-checksum", "maybe"},
+      {"--pty", (dir / "x").string(), "--rt-priority", "150"},
+      {"--pty", (dir / "x").string(), "--accel-z-sign", "2"},
+      {"--pty", (dir / "x").string(), "--gyro-scale", "fast"},
   };
   int i = 0;
   for (const auto& args : cases) {
@@ -347,7 +350,7 @@ TEST(DarwinSimConformance, HelpDocumentsEveryOption) {
   EXPECT_EQ(p.wait(), 0);
   const std::string help = p.stdout_text();
   for (const char* opt : {"--pty", "--serial", "--baud", "--plant", "--clock", "--period", "--step", "--wire-timing",
-                          "--fsr", "--seed", "--inter-byte-timeout", "--verbose", "--gyro-scale", "--accel-z-sign",
+                          "--fsr", "--seed", "--inter-byte-timeout", "--verbose", "--rt-priority", "--gyro-scale", "--accel-z-sign",
                           "--adc-noise", "--mx28-checksum", "--mx28-broadcast-ping", "--no-torque-on-goal",
                           "--mx28-partial-word-writes", "--mx28-reset-keeps-id", "--faults", "--drop", "--drop-id",
                           "--silent", "--ber", "--ber-id", "--delay", "--delay-id", "--servo-error", "--power-cut",
