@@ -323,3 +323,80 @@ TEST_F(BusTest, ServoErrorEventForUnknownServoIsRejected) {
 
 }  // namespace
 }  // namespace darwin::sim::test
+
+namespace darwin::sim::test {
+namespace {
+
+// A plant whose readings the test sets directly.
+class ScriptedPlant final : public Plant {
+ public:
+  void set_servo_power(bool on) override { power = on; }
+  void set_servo_command(int i, const ServoCommand& c) override { commands[i] = c; }
+  void advance(double dt) override { t += dt; }
+  double time_s() const override { return t; }
+  ServoState servo_state(int i) const override { return servos[i]; }
+  ImuState imu() const override { return {}; }
+  FootSensors foot(Foot f) const override { return feet[static_cast<int>(f)]; }
+  double supply_voltage_v() const override { return 12.0; }
+  std::uint8_t buttons() const override { return button_bits; }
+  bool power = false;
+  double t = 0;
+  std::array<ServoCommand, kServoCount> commands{};
+  std::array<ServoState, kServoCount> servos{};
+  FootSensors feet[2];
+  std::uint8_t button_bits = 0;
+};
+
+TEST(BusWithScriptedPlant, PresentSpeedAndLoadCarryTheDirectionBit) {
+  ScriptedPlant plant;
+  plant.servos[4].position_rad = 0.5;
+  plant.servos[4].velocity_rad_s = -1.0;
+  plant.servos[4].load_fraction = -0.25;
+  plant.servos[5].velocity_rad_s = 2.0;
+  plant.servos[5].load_fraction = 0.5;
+  DarwinOptions o;
+  o.start.dxl_power = true;
+  Bus bus(plant, {}, o);
+  bus.advance(0.001);
+  BusOutput out;
+  bus.receive(H("FF FF 05 04 02 24 06 CA"), BusTime(0), out);  // servo 5: position, speed, load
+  ASSERT_EQ(out.packets().size(), 1u);
+  const auto b = out.bytes(out.packets()[0]);
+  EXPECT_EQ(b[5] | (b[6] << 8), protocols::radians_to_servo_counts(0.5));
+  EXPECT_EQ(b[7] | (b[8] << 8), protocols::kDirectionBit | protocols::rad_per_s_to_present_speed(1.0));
+  EXPECT_EQ(b[9] | (b[10] << 8), protocols::kDirectionBit | 250);
+  EXPECT_EQ(bus.servo(6).peek_word(mx::kPresentSpeed), protocols::rad_per_s_to_present_speed(2.0));
+  EXPECT_EQ(bus.servo(6).peek_word(mx::kPresentLoad), 500);
+}
+
+TEST(BusWithScriptedPlant, FsrNoLoadAndCentreOfPressure) {
+  ScriptedPlant plant;
+  plant.feet[0].loaded = false;  // right foot in the air
+  plant.feet[1].loaded = true;   // left foot: CoP 2 cm forward, centred sideways
+  plant.feet[1].cop_x_m = 0.02;
+  plant.feet[1].fsr_newton = {1.0, 2.0, 3.0, 4.0};
+  DarwinOptions o;
+  o.fsr = true;
+  o.start.dxl_power = true;
+  Bus bus(plant, {}, o);
+  bus.advance(0.001);
+  BusOutput out;
+  bus.receive(H("FF FF FE 09 92 00 0A 6F 1A 0A 70 1A 3F"), BusTime(0), out);
+  ASSERT_EQ(out.packets().size(), 2u);
+  EXPECT_EQ(protocols::to_hex(out.bytes(out.packets()[0])), "FF FF 6F 0C 00 00 00 00 00 00 00 00 00 FF FF 86");
+  EXPECT_EQ(protocols::to_hex(out.bytes(out.packets()[1])), "FF FF 70 0C 00 E8 03 D0 07 B8 0B A0 0F 7F AF 21");
+}
+
+TEST(BusWithScriptedPlant, ButtonFromPlant) {
+  ScriptedPlant plant;
+  Bus bus(plant);
+  plant.button_bits = 0x1;
+  bus.advance(0.001);
+  BusOutput out;
+  bus.receive(H("FF FF C8 04 02 1E 01 12"), BusTime(0), out);
+  ASSERT_EQ(out.packets().size(), 1u);
+  EXPECT_EQ(protocols::to_hex(out.bytes(out.packets()[0])), "FF FF C8 03 00 01 33");
+}
+
+}  // namespace
+}  // namespace darwin::sim::test
