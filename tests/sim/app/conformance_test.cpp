@@ -28,6 +28,15 @@ std::unique_ptr<hil::SerialLink> open_link(const std::string& path) {
   return std::move(r.link);
 }
 
+// Generous deadlines: on a loaded machine a reply may be late by milliseconds, and a retried request
+// would leave a second reply on the line for the next transaction.
+hil::BusMasterConfig master_config() {
+  hil::BusMasterConfig c;
+  c.timing.margin = std::chrono::milliseconds(150);
+  c.retries = 0;
+  return c;
+}
+
 std::vector<protocols::BulkReadEntry> cm_plus_servos() {
   std::vector<protocols::BulkReadEntry> e{{cm::kId, cm::kBulkReadStart, cm::kBulkReadLength}};
   for (std::uint8_t id = 1; id <= 20; ++id) e.push_back({id, mx::kBulkReadStart, mx::kBulkReadLength});
@@ -66,7 +75,7 @@ TEST(DarwinSimConformance, EveryInstructionExactBytes) {
 TEST(DarwinSimConformance, BusMasterDrivesEveryInstruction) {
   SimProcess sim;
   auto link = open_link(sim.link());
-  hil::BusMaster bus(*link);
+  hil::BusMaster bus(*link, master_config());
   EXPECT_TRUE(bus.ping(cm::kId).ok());
   EXPECT_EQ(bus.ping(1).status, hil::TxStatus::Timeout);  // rail off
   ASSERT_TRUE(bus.write_byte(cm::kId, cm::kDxlPower, 1).ok());
@@ -141,7 +150,7 @@ TEST(DarwinSimConformance, BroadcastRules) {
 TEST(DarwinSimConformance, PowerGating) {
   SimProcess sim;
   auto link = open_link(sim.link());
-  hil::BusMaster bus(*link);
+  hil::BusMaster bus(*link, master_config());
   for (std::uint8_t id : {1, 10, 20}) EXPECT_EQ(bus.ping(id).status, hil::TxStatus::Timeout) << int(id);
   ASSERT_TRUE(bus.write_byte(cm::kId, cm::kDxlPower, 1).ok());
   for (std::uint8_t id = 1; id <= 20; ++id) EXPECT_TRUE(bus.ping(id).ok()) << int(id);
@@ -158,7 +167,7 @@ TEST(DarwinSimConformance, BulkReadCm730AndTwentyServosInListOrder) {
   SimProcess sim;
   {
     auto link = open_link(sim.link());
-    hil::BusMaster bus(*link);
+    hil::BusMaster bus(*link, master_config());
     ASSERT_TRUE(bus.write_byte(cm::kId, cm::kDxlPower, 1).ok());
     hil::BulkRead plan(cm_plus_servos());
     const auto r = bus.bulk_read(plan);
@@ -194,7 +203,7 @@ TEST(DarwinSimConformance, BulkReadCm730AndTwentyServosInListOrder) {
 TEST(DarwinSimConformance, SilentServoSilencesTheRestOfTheBulkRead) {
   SimProcess sim({"--silent", "7"});
   auto link = open_link(sim.link());
-  hil::BusMaster bus(*link);
+  hil::BusMaster bus(*link, master_config());
   ASSERT_TRUE(bus.write_byte(cm::kId, cm::kDxlPower, 1).ok());
   hil::BulkRead plan(cm_plus_servos());
   const auto r = bus.bulk_read(plan);
@@ -248,7 +257,7 @@ TEST(DarwinSimConformance, ClientsMayReopenTheSlave) {
   }
   for (int i = 0; i < 3; ++i) {
     auto link = open_link(sim.link());
-    hil::BusMaster bus(*link);
+    hil::BusMaster bus(*link, master_config());
     EXPECT_TRUE(bus.ping(cm::kId).ok());
   }
   EXPECT_TRUE(sim.process().running());
@@ -384,7 +393,7 @@ TEST(DarwinSimConformance, LockstepWithSeededFaultsReplaysExactly) {
 TEST(DarwinSimConformance, LockstepTimeAdvancesPerBulkReadOnly) {
   SimProcess sim;
   auto link = open_link(sim.link());
-  hil::BusMaster bus(*link);
+  hil::BusMaster bus(*link, master_config());
   ASSERT_TRUE(bus.write_byte(cm::kId, cm::kDxlPower, 1).ok());
   ASSERT_TRUE(bus.write_word(1, mx::kGoalPosition, 2048).ok());
   std::this_thread::sleep_for(100ms);  // wall time passes; simulated time does not
@@ -401,7 +410,7 @@ TEST(DarwinSimConformance, LockstepTimeAdvancesPerBulkReadOnly) {
 TEST(DarwinSimConformance, WireTimingStillAnswersEverything) {
   SimProcess sim({"--wire-timing", "--fsr"});
   auto link = open_link(sim.link());
-  hil::BusMaster bus(*link);
+  hil::BusMaster bus(*link, master_config());
   ASSERT_TRUE(bus.write_byte(cm::kId, cm::kDxlPower, 1).ok());
   auto entries = cm_plus_servos();
   entries.push_back({protocols::fsr::kLeftFootId, protocols::fsr::kBulkReadStart, protocols::fsr::kBulkReadLength});
@@ -421,7 +430,7 @@ TEST(DarwinSimConformance, FaultsFileAndServoErrorEvent) {
   std::ofstream(faults) << "seed: 3\nevents:\n  - {at: 0.05, servo: 2, error: overload}\n";
   SimProcess sim({"--faults", faults.string()});
   auto link = open_link(sim.link());
-  hil::BusMaster bus(*link);
+  hil::BusMaster bus(*link, master_config());
   ASSERT_TRUE(bus.write_byte(cm::kId, cm::kDxlPower, 1).ok());
   EXPECT_EQ(bus.ping(2).error, 0);
   hil::BulkRead plan(std::vector<protocols::BulkReadEntry>{{2, mx::kPresentPosition, 2}});
@@ -436,7 +445,7 @@ TEST(DarwinSimConformance, FaultsFileAndServoErrorEvent) {
 TEST(DarwinSimConformance, RealtimeClockFollowsTheWallClock) {
   SimProcess sim({"--plant", "ideal", "--clock", "realtime"}, /*ideal_lockstep=*/false);
   auto link = open_link(sim.link());
-  hil::BusMaster bus(*link);
+  hil::BusMaster bus(*link, master_config());
   ASSERT_TRUE(bus.write_byte(cm::kId, cm::kDxlPower, 1).ok());
   ASSERT_TRUE(bus.write_word(1, mx::kGoalPosition, 2048).ok());
   std::uint16_t pos = 0;
@@ -488,7 +497,7 @@ TEST(DarwinSimConformance, SerialTransport) {
 TEST(DarwinSimConformance, OdePlantServesTheSameBus) {
   SimProcess sim({"--plant", "ode", "--clock", "lockstep"}, /*ideal_lockstep=*/false);
   auto link = open_link(sim.link());
-  hil::BusMaster bus(*link);
+  hil::BusMaster bus(*link, master_config());
   EXPECT_TRUE(bus.ping(cm::kId).ok());
   ASSERT_TRUE(bus.write_byte(cm::kId, cm::kDxlPower, 1).ok());
   hil::BulkRead plan(cm_plus_servos());
