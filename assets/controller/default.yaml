@@ -9,16 +9,16 @@ preview:                # Katayama integral-type preview control, gains from the
   r: 1.0e-6             # weight on the COM jerk increment
 
 step:                   # footstep planner (paper 2.1) and swing foot (2.3)
-  single_support: 0.25  # T_ss (s)
+  single_support: 0.4   # T_ss (s); 0.25 s needs ~12 rad/s at the swing knee (MX-28: 5.8 no-load)
   double_support: 0.10  # T_ds (s)
-  height: 0.03          # swing lift Z_g (m)
-  swing_alpha: 0.25     # initial/terminal phase fraction of T_ss
+  height: 0.02          # swing lift Z_g (m)
+  swing_alpha: 0.5      # initial/terminal phase fraction of T_ss (0.5: up, then straight down)
   half_separation: 0.042  # d: lateral distance of each foot from the walk frame (m)
   initial_shift: 0.4    # S_0 period: ZMP from the midpoint to the first stance foot (s)
   final_shift: 0.4      # last double support, back to the midpoint (s)
   max_forward: 0.08     # per-step limits; commands that need more are refused
   max_backward: 0.05
-  max_lateral: 0.04
+  max_lateral: 0.06
   max_turn_deg: 20.05
 
 zmp:
@@ -31,11 +31,35 @@ body:
   reach_margin: 0.02    # start-up reach check margin (m)
 
 gains:                  # MX-28 PID registers (Kp = P/8)
-  leg_p: 32
+  leg_p: 64             # or per joint: [hip_yaw, hip_roll, hip_pitch, knee, ankle_pitch, ankle_roll]
   leg_i: 0
   leg_d: 0
   arm_p: 8
   head_p: 8
+
+# Servo compliance compensation: each leg goal gets tau/K added, tau the static joint torque of the
+# planned pose (cart-table ground force m(a+g) through the model ZMP, split between the feet by the ZMP,
+# plus the legs' own weight), K = P * stall_torque / (2 pi) the MX-28 P-loop stiffness (25.5 N m/rad
+# at P = 64). Cancels the knee / hip-roll sag (ROBOTIS's hip_pitch_offset / pelvis_offset, from a model).
+# Leave gain 0 with leg_i > 0 (the integral removes the sag itself).
+compliance:
+  gain: 1.0             # 0 disables, 1 = full model
+  stall_torque: 2.5     # N m at the supply voltage (MX-28 data sheet, 12 V)
+  total_mass: 2.925     # kg
+  leg_mass: [0.194, 0.119, 0.070, 0.246]  # kg per leg: hip links, thigh, shank, ankle + foot
+  max_offset_deg: 11.5  # clamp per joint
+
+# IMU balance feedback: joint offset = angle_gain * (tilt - planned tilt) + rate_gain * trunk rate, per
+# joint as [angle_gain, rate_gain] (rad/rad, rad/(rad/s)); roll feeds hip/ankle roll, pitch feeds hip
+# pitch/knee/ankle pitch; positive gains oppose the motion (ROBOTIS gyro balance, in SI units).
+balance:
+  hip_roll: [0.0, 0.1]
+  ankle_roll: [0.0, 0.1]
+  hip_pitch: [0.0, 0.0]
+  knee: [0.0, 0.0]
+  ankle_pitch: [0.0, 0.1]
+  max_offset_deg: 8.6   # clamp per joint
+  stance_only: false    # true: roll terms weighted by each foot's load share
 
 # Arms and head hold this pose (servo angles in degrees); the default is motion page 9 "walkready".
 # upper_body_deg: {R_SHOULDER_PITCH: -48.3, L_SHOULDER_PITCH: 41.3}

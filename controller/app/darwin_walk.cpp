@@ -119,7 +119,8 @@ io::JointTargets make_targets(const app::WalkConfig& cfg, const std::array<doubl
     const int id = i + 1;
     const bool leg = id >= 7 && id <= 18;
     const bool head = id >= 19;
-    const Gains g = leg ? Gains{cfg.leg_p_gain, cfg.leg_i_gain, cfg.leg_d_gain}
+    // IDs 7..18 are R/L pairs in IK joint order: joint = (id - 7) / 2.
+    const Gains g = leg ? Gains{cfg.leg_p((id - 7) / 2), cfg.leg_i_gain, cfg.leg_d_gain}
                         : Gains{head ? cfg.head_p_gain : cfg.arm_p_gain, 0, 0};
     t.p_gain[i] = g.p, t.i_gain[i] = g.i, t.d_gain[i] = g.d;
   }

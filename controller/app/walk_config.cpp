@@ -14,12 +14,24 @@ namespace darwin::controller::app {
 namespace p = darwin::protocols;
 
 WalkConfig::WalkConfig() {
+  // Walking defaults for the real servos (the core library keeps its ideal-model defaults): with
+  // T_ss 0.25 s / Z_g 0.03 m the swing knee needs ~12 rad/s, twice the MX-28's no-load speed.
+  auto& g = generator;
+  g.planner.timing.single_support = 0.4;
+  g.planner.timing.double_support = 0.1;
+  g.swing.lift_height = 0.02;
+  g.swing.alpha = 0.5;
+  g.planner.limits.max_lateral = 0.06;
+  leg_p_gain = 64;
+  balance.hip_roll = {0.0, 0.1};
+  balance.ankle_roll = {0.0, 0.1};
+  balance.ankle_pitch = {0.0, 0.1};
   for (int i = 0; i < io::kJoints; ++i) upper_body_pose_rad[i] = p::servo_counts_to_radians(p::kWalkReadyCounts[i]);
 }
 
 ComplianceParams WalkConfig::compliance_params() const {
   ComplianceParams c = compliance;
-  for (auto& k : c.stiffness) k = mx28_stiffness(leg_p_gain, stall_torque);
+  for (int j = 0; j < kLegJointCount; ++j) c.stiffness[j] = mx28_stiffness(leg_p(j), stall_torque);
   return c;
 }
 
@@ -120,7 +132,16 @@ std::string load_walk_config(const std::string& path, WalkConfig& c) {
                         {"reach_margin", num(g.reach_margin)}});
        }},
       {"gains", [&](const YAML::Node& n, const std::string& k) {
-         section(n, k, {{"leg_p", u8(c.leg_p_gain)}, {"leg_i", u8(c.leg_i_gain)}, {"leg_d", u8(c.leg_d_gain)},
+         section(n, k, {{"leg_p", [&](const YAML::Node& v, const std::string& kk) {
+                           if (v.IsSequence()) {
+                             if (v.size() != 6) throw ConfigError{kk + ": a gain or [hip_yaw, hip_roll, hip_pitch, knee, ankle_pitch, ankle_roll]" + where(v)};
+                             for (int i = 0; i < 6; ++i) c.leg_p_joint[i] = gain(v[i], kk);
+                             c.leg_p_gain = c.leg_p_joint[2];
+                           } else {
+                             c.leg_p_gain = gain(v, kk);
+                             c.leg_p_joint = {};
+                           }
+                         }}, {"leg_i", u8(c.leg_i_gain)}, {"leg_d", u8(c.leg_d_gain)},
                         {"arm_p", u8(c.arm_p_gain)}, {"head_p", u8(c.head_p_gain)}});
        }},
       {"compliance", [&](const YAML::Node& n, const std::string& k) {
@@ -203,7 +224,8 @@ std::string validate(const WalkConfig& c) {
   if (!(c.fall_tilt_rad > 0)) return "safety.fall_tilt_deg must be positive";
   if (!(c.tilt_filter_time_constant > 0)) return "safety.tilt_filter_time_constant must be positive";
   if (!(c.stall_torque > 0)) return "compliance.stall_torque must be positive";
-  if (c.leg_p_gain == 0) return "gains.leg_p must be > 0 (the legs would be limp)";
+  for (int j = 0; j < kLegJointCount; ++j)
+    if (c.leg_p(j) == 0) return "gains.leg_p must be > 0 (the legs would be limp)";
   if (auto e = darwin::controller::validate(c.compliance_params()); !e.empty()) return e;
   if (auto e = darwin::controller::validate(c.balance); !e.empty()) return e;
   if (c.imu.gyro.dps_per_count <= 0) return "imu.gyro_dps_per_count must be positive";

@@ -15,7 +15,11 @@ namespace darwin::controller::app {
 struct WalkConfig {
   PatternGeneratorParams generator;
   protocols::ImuConvention imu;
-  std::uint8_t leg_p_gain = 32, leg_i_gain = 0, leg_d_gain = 0;
+  std::uint8_t leg_p_gain = 64, leg_i_gain = 0, leg_d_gain = 0;
+  // Per-joint leg P gains (IK joint order hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle
+  // roll; both legs); 0 = use leg_p_gain. Set by gains.leg_p as a list.
+  std::array<std::uint8_t, 6> leg_p_joint{};
+  std::uint8_t leg_p(int joint) const { return leg_p_joint[joint] ? leg_p_joint[joint] : leg_p_gain; }
   std::uint8_t arm_p_gain = 8, head_p_gain = 8;
   // Servo compliance compensation (core/compliance.hpp). Its stiffness is derived from the leg P
   // gains and the stall torque when the walk starts (compliance_params()).

@@ -10,6 +10,7 @@ if(TARGET darwin_controller_core)
     test_pattern_generator.cpp
     test_contracts.cpp
     test_no_alloc.cpp
+    test_compliance_balance.cpp
   )
   target_link_libraries(test_controller_core PRIVATE darwin_controller_core GTest::gtest_main)
   gtest_discover_tests(test_controller_core)
