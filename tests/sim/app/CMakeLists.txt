@@ -1,8 +1,9 @@
 # Conformance tests of the real darwin-sim process over a pty (hil BusMaster / raw fd), the dxl tool
 # against it, and the pty latency benchmark (bench_sim_bus, not a ctest test).
-add_executable(test_sim_app conformance_test.cpp dxl_tool_test.cpp)
+add_executable(test_sim_app conformance_test.cpp dxl_tool_test.cpp physics_over_bus_test.cpp)
 target_link_libraries(test_sim_app PRIVATE darwin_hil darwin_protocols GTest::gtest_main Threads::Threads)
-target_compile_definitions(test_sim_app PRIVATE DARWIN_SIM_EXE="$<TARGET_FILE:darwin-sim>")
+target_compile_definitions(test_sim_app PRIVATE DARWIN_SIM_EXE="$<TARGET_FILE:darwin-sim>"
+                                               DARWIN_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
 if(TARGET dxl)
   target_compile_definitions(test_sim_app PRIVATE DXL_EXE="$<TARGET_FILE:dxl>")
   add_dependencies(test_sim_app dxl)
@@ -20,3 +21,12 @@ add_executable(bench_sim_bus bench_sim_bus.cpp)
 target_link_libraries(bench_sim_bus PRIVATE darwin_protocols Threads::Threads)
 target_compile_definitions(bench_sim_bus PRIVATE DARWIN_SIM_EXE="$<TARGET_FILE:darwin-sim>")
 add_dependencies(bench_sim_bus darwin-sim)
+
+# Real-time factor of the ODE plant alone and of darwin-sim in lockstep serving a client that does one
+# SYNC_WRITE + BULK_READ per period (not a ctest test).
+if(TARGET darwin_sim_ode)
+  add_executable(bench_sim_lockstep bench_sim_lockstep.cpp)
+  target_link_libraries(bench_sim_lockstep PRIVATE darwin_sim_ode darwin_hil darwin_protocols Threads::Threads)
+  target_compile_definitions(bench_sim_lockstep PRIVATE DARWIN_SIM_EXE="$<TARGET_FILE:darwin-sim>")
+  add_dependencies(bench_sim_lockstep darwin-sim)
+endif()
