@@ -239,16 +239,32 @@ bool BusMaster::send(TxResult& result) {
   return true;
 }
 
+namespace {
+// What the parser threw away while waiting for replies. Garbage before a header is a normal resync;
+// anything else (checksum, impossible header, truncation) means a damaged packet.
+struct DropTally {
+  std::uint64_t bytes = 0;
+  bool corrupt = false;
+  proto::DropReason first_reason = proto::DropReason::BadChecksum;
+  void note(proto::DropReason why, std::size_t n) {
+    bytes += n;
+    if (why == proto::DropReason::Garbage || n == 0) return;
+    if (!corrupt) first_reason = why;
+    corrupt = true;
+  }
+};
+}  // namespace
+
 // Waits for the status packet of result.id carrying out.size() data bytes. Sets result.status.
 void BusMaster::wait_reply(TxResult& result, std::span<std::uint8_t> out, Clock::time_point deadline) {
-  bool any_bytes = false, corrupt = false, wrong = false;
-  proto::DropReason reason = proto::DropReason::BadChecksum;
-  std::uint64_t dropped = 0, rx = 0;
+  bool any_bytes = false, wrong = false;
+  DropTally drops;
+  std::uint64_t rx = 0;
   auto finish = [&](TxStatus s) {
     result.status = s;
-    if (s == TxStatus::Corrupt) result.corrupt_reason = reason;
+    if (s == TxStatus::Corrupt) result.corrupt_reason = drops.first_reason;
     std::lock_guard lock(stats_mutex_);
-    bus_.dropped_bytes += dropped;
+    bus_.dropped_bytes += drops.bytes;
     bus_.rx_bytes += rx;
   };
   for (;;) {
@@ -265,12 +281,7 @@ void BusMaster::wait_reply(TxResult& result, std::span<std::uint8_t> out, Clock:
       return finish(TxStatus::Ok);
     }
     if (ev.kind == proto::ParseEvent::Kind::Dropped) {
-      dropped += ev.dropped_bytes;
-      // Garbage before a header is tolerated (resync); anything else means a damaged packet.
-      if (ev.reason != proto::DropReason::Garbage) {
-        if (!corrupt) reason = ev.reason;
-        corrupt = true;
-      }
+      drops.note(ev.reason, ev.dropped_bytes);
       continue;
     }
     const auto left = std::chrono::duration_cast<microseconds>(deadline - Clock::now());
@@ -279,7 +290,7 @@ void BusMaster::wait_reply(TxResult& result, std::span<std::uint8_t> out, Clock:
     if (!r.ok()) {
       link_failed(result, r);
       std::lock_guard lock(stats_mutex_);
-      bus_.dropped_bytes += dropped;
+      bus_.dropped_bytes += drops.bytes;
       bus_.rx_bytes += rx;
       return;
     }
@@ -289,13 +300,9 @@ void BusMaster::wait_reply(TxResult& result, std::span<std::uint8_t> out, Clock:
       parser_.feed(std::span<const std::uint8_t>(rx_.data(), r.bytes));
     }
   }
-  if (const std::size_t partial = parser_.abandon_partial()) {
-    dropped += partial;
-    if (!corrupt) reason = proto::DropReason::Truncated;
-    corrupt = true;
-  }
-  if (corrupt || (any_bytes && !wrong)) {
-    if (!corrupt) reason = proto::DropReason::Garbage;
+  drops.note(proto::DropReason::Truncated, parser_.abandon_partial());
+  if (drops.corrupt || (any_bytes && !wrong)) {
+    if (!drops.corrupt) drops.first_reason = proto::DropReason::Garbage;
     return finish(TxStatus::Corrupt);
   }
   if (wrong) return finish(TxStatus::WrongId);
@@ -465,9 +472,8 @@ TxResult BusMaster::sync_write(std::uint8_t address, std::uint8_t bytes_per_devi
 
 void BusMaster::run_bulk(BulkRead& plan, TxResult& result, Clock::time_point deadline) {
   std::size_t outstanding = plan.entries_.size();
-  bool corrupt_seen = false;
-  proto::DropReason reason = proto::DropReason::BadChecksum;
-  std::uint64_t dropped = 0, rx = 0;
+  DropTally drops;
+  std::uint64_t rx = 0;
   bool link_ok = true;
   while (outstanding > 0) {
     const proto::ParseEvent ev = parser_.next();
@@ -487,11 +493,7 @@ void BusMaster::run_bulk(BulkRead& plan, TxResult& result, Clock::time_point dea
       continue;
     }
     if (ev.kind == proto::ParseEvent::Kind::Dropped) {
-      dropped += ev.dropped_bytes;
-      if (ev.reason != proto::DropReason::Garbage) {
-        if (!corrupt_seen) reason = ev.reason;
-        corrupt_seen = true;
-      }
+      drops.note(ev.reason, ev.dropped_bytes);
       continue;
     }
     const auto left = std::chrono::duration_cast<microseconds>(deadline - Clock::now());
@@ -507,18 +509,12 @@ void BusMaster::run_bulk(BulkRead& plan, TxResult& result, Clock::time_point dea
       parser_.feed(std::span<const std::uint8_t>(rx_.data(), r.bytes));
     }
   }
-  if (outstanding > 0) {
-    if (const std::size_t partial = parser_.abandon_partial()) {
-      dropped += partial;
-      if (!corrupt_seen) reason = proto::DropReason::Truncated;
-      corrupt_seen = true;
-    }
-  }
+  if (outstanding > 0) drops.note(proto::DropReason::Truncated, parser_.abandon_partial());
 
   // Classify: the first entry (in list order) that did not answer broke the chain; a corrupt packet
   // cannot be trusted for its ID, so it is attributed to that first missing entry.
   std::lock_guard lock(stats_mutex_);
-  bus_.dropped_bytes += dropped;
+  bus_.dropped_bytes += drops.bytes;
   bus_.rx_bytes += rx;
   plan.first_failed_ = -1;
   std::uint8_t errors = 0;
@@ -534,7 +530,7 @@ void BusMaster::run_bulk(BulkRead& plan, TxResult& result, Clock::time_point dea
     }
     if (e.state == BulkEntryState::Pending) {
       if (plan.first_failed_ < 0) {
-        e.state = corrupt_seen ? BulkEntryState::Corrupt : BulkEntryState::Silent;
+        e.state = drops.corrupt ? BulkEntryState::Corrupt : BulkEntryState::Silent;
       } else {
         e.state = BulkEntryState::SilentChained;
       }
@@ -556,7 +552,7 @@ void BusMaster::run_bulk(BulkRead& plan, TxResult& result, Clock::time_point dea
   const auto& f = plan.entries_[plan.first_failed_];
   result.id = f.request.id;
   result.status = f.state == BulkEntryState::Corrupt ? TxStatus::Corrupt : TxStatus::Timeout;
-  result.corrupt_reason = reason;
+  result.corrupt_reason = drops.first_reason;
   result.error = f.error;
 }
 
