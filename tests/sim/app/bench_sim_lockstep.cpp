@@ -75,10 +75,15 @@ int main() {
   sim::apptest::SimProcess sim({"--plant", "ode", "--clock", "lockstep"}, false);
   Client client;
   if (!client.open(sim.link())) return 1;
+  // The same traffic against the ideal plant: what the pty transport and the emulated firmware cost
+  // with (almost) no physics behind them.
+  sim::apptest::SimProcess ideal_sim({"--plant", "ideal", "--clock", "lockstep"}, false);
+  Client ideal_client;
+  if (!ideal_client.open(ideal_sim.link())) return 1;
 
   // Interleaved rounds on the same machine state; the best round of each side is reported, which
   // filters out the other processes of a shared machine.
-  double best_plant = 1e9, best_bus = 1e9;
+  double best_plant = 1e9, best_bus = 1e9, best_ideal = 1e9;
   for (int round = 0; round < kRounds; ++round) {
     auto t0 = Clock::now();
     for (int k = 0; k < kPeriodsPerRound; ++k) {
@@ -90,6 +95,9 @@ int main() {
     t0 = Clock::now();
     for (int k = 0; k < kPeriodsPerRound; ++k) client.period();
     best_bus = std::min(best_bus, seconds_since(t0));
+    t0 = Clock::now();
+    for (int k = 0; k < kPeriodsPerRound; ++k) ideal_client.period();
+    best_ideal = std::min(best_ideal, seconds_since(t0));
   }
   const double sim_s = kPeriodsPerRound * kPeriod;
   const double us_step = best_plant / (sim_s / cfg.step_s) * 1e6;
@@ -100,6 +108,8 @@ int main() {
               us_period_bus, sim_s / best_bus);
   std::printf("bus cost on top of physics: %+.1f %% (target <= 10 %%); target real-time factor >= 30x\n",
               100.0 * (us_period_bus / us_period_plant - 1.0));
+  std::printf("of which transport + emulated firmware (same traffic, ideal plant): %.0f us per period\n",
+              best_ideal / kPeriodsPerRound * 1e6);
   if (client.incomplete) std::printf("warning: %d bulk reads incomplete\n", client.incomplete);
   return 0;
 }
