@@ -58,6 +58,11 @@ balance:
   hip_pitch: [0.0, 0.0]
   knee: [0.0, 0.0]
   ankle_pitch: [0.0, 0.1]
+  # Swing leg only, weighted by its swing share (1 - load share): hip roll offset -(angle_gain * roll
+  # error + rate_gain * roll rate) rolls the swing leg back by the trunk roll (1 = full geometric
+  # correction of a trunk that gives towards the swing side). Off: on the ODE robot 0.3..1.0 did not
+  # reduce early swing-foot touchdown (49 % of single-support samples either way).
+  swing_hip_roll: [0.0, 0.0]
   max_offset_deg: 8.6   # clamp per joint
   stance_only: false    # true: roll terms weighted by each foot's load share
 

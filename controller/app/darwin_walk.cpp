@@ -200,6 +200,8 @@ int main(int argc, char** argv) {
   for (int i = 0; i < io::kJoints; ++i) columns.push_back("q_cmd_" + std::to_string(i + 1));
   // Leg joints as planned, before the compliance offsets (q_cmd = q_plan + offset).
   for (int i = 7; i <= 18; ++i) columns.push_back("q_plan_" + std::to_string(i));
+  // Leg servo PRESENT_LOAD (fraction of max torque, positive = CCW) as read this period.
+  for (int i = 7; i <= 18; ++i) columns.push_back("load_" + std::to_string(i));
   if (!log_path.empty()) {
     std::string err;
     if (!run_log.open(log_path, columns, err)) return fail(kExitUsage, err);
@@ -269,8 +271,10 @@ int main(int argc, char** argv) {
   std::string exit_reason = "schedule done";
   std::array<double, io::kJoints> pose = stand_pose;
   int last_step_index = 0;
+  double walked = 0;  // controller time from the first walking tick to the last one sent
   for (long k = 0;; ++k) {
     const double t = static_cast<double>(k) * T;
+    walked = t + T;
     WalkCommand command;
     double t_seg = 0;
     bool stopping = g_stop || exit_code != kExitOk;
@@ -324,6 +328,7 @@ int main(int argc, char** argv) {
                               static_cast<double>(move_ticks + settle_ticks + k) * T};
       row.insert(row.end(), pose.begin(), pose.end());
       row.insert(row.end(), out.servo_angles.begin(), out.servo_angles.end());
+      row.insert(row.end(), state.load_fraction.begin() + 6, state.load_fraction.begin() + 18);
       if (!run_log.row(row)) {
         std::fprintf(stderr, "darwin-walk: %s; stopping the walk\n", run_log.error().c_str());
         run_log.close();
@@ -347,7 +352,7 @@ int main(int argc, char** argv) {
   const auto stats = bus.bus_stats();
   std::printf("darwin-walk: %s after %.2f s; %ld steps; ZMP tracking RMS (IMU estimate vs reference) %.1f mm; "
               "bus: %llu transactions, %llu retries; %d realtime overruns; %d goals clamped to servo limits\n",
-              exit_reason.c_str(), schedule_end, steps_seen,
+              exit_reason.c_str(), walked, steps_seen,
               zmp_samples ? 1000.0 * std::sqrt(zmp_err_sq / static_cast<double>(zmp_samples)) : 0.0,
               static_cast<unsigned long long>(stats.transactions), static_cast<unsigned long long>(stats.retries),
               overruns, clamped_total);

@@ -166,6 +166,7 @@ std::string load_walk_config(const std::string& path, WalkConfig& c) {
          section(n, k, {{"hip_roll", pair(b.hip_roll)}, {"ankle_roll", pair(b.ankle_roll)},
                         {"hip_pitch", pair(b.hip_pitch)}, {"knee", pair(b.knee)},
                         {"ankle_pitch", pair(b.ankle_pitch)},
+                        {"swing_hip_roll", pair(b.swing_hip_roll)},
                         {"max_offset_deg", deg(b.max_offset)},
                         {"stance_only", [&](const YAML::Node& v, const std::string& kk) {
                            try { b.stance_only = v.as<bool>(); } catch (const YAML::Exception&) {

@@ -111,3 +111,22 @@ TEST(Balance, PlannedPitchIsNotAnError) {
   a.pitch = a.planned_pitch = 0.1;
   EXPECT_EQ(balance_offsets(a, p).left[static_cast<int>(LegJoint::AnklePitch)], 0.0);
 }
+
+TEST(Balance, SwingHipRollRollsTheSwingLegBackByTheTrunkRollError) {
+  BalanceParams p;
+  p.swing_hip_roll = {1.0, 0.0};
+  TrunkAttitude a;
+  a.roll = 0.05;  // trunk rolled right (left side up): towards a right swing leg
+  // Left stance (load 1 on the left): only the right (swing) hip roll moves, by -error.
+  const BalanceOffsets o = balance_offsets(a, p, 1.0);
+  EXPECT_NEAR(o.right[kRoll], -0.05, 1e-12);
+  EXPECT_EQ(o.left[kRoll], 0.0);
+  EXPECT_EQ(o.right[static_cast<int>(LegJoint::AnkleRoll)], 0.0);
+  // Split weight: half the correction on each leg.
+  EXPECT_NEAR(balance_offsets(a, p, 0.5).left[kRoll], -0.025, 1e-12);
+  // Clamped like every other term.
+  p.max_offset = 0.01;
+  EXPECT_NEAR(balance_offsets(a, p, 1.0).right[kRoll], -0.01, 1e-12);
+  p.swing_hip_roll.rate = INFINITY;
+  EXPECT_FALSE(validate(p).empty());
+}

@@ -107,12 +107,14 @@ HwResult DxlRobot::read(RobotState& state) {
 
   for (int k = 0; k < servo_count_; ++k) {
     const std::uint8_t id = ids_[k];
-    std::uint16_t position = 0, speed = 0;
-    const bool ok = bulk_.word(id, p::mx28::kPresentPosition, position) && bulk_.word(id, p::mx28::kPresentSpeed, speed);
+    std::uint16_t position = 0, speed = 0, load = 0;
+    const bool ok = bulk_.word(id, p::mx28::kPresentPosition, position) && bulk_.word(id, p::mx28::kPresentSpeed, speed) &&
+                    bulk_.word(id, p::mx28::kPresentLoad, load);
     state.joint_valid[id - 1] = ok;
     if (!ok) continue;
     state.position_rad[id - 1] = p::servo_counts_to_radians(position);
     state.velocity_rad_s[id - 1] = p::present_speed_to_rad_per_s(speed);
+    state.load_fraction[id - 1] = p::present_load_to_fraction(load);
   }
 
   auto read_foot = [&](std::uint8_t id, bool present, FootReading& foot) {

@@ -7,6 +7,15 @@
 // IK convention. With the foot on the ground a positive hip roll, ankle roll or ankle pitch offset
 // turns the trunk the negative way about that axis, so positive gains oppose the motion.
 // The offsets are clamped to +-max_offset per joint. All gains 0 (the default) disables it.
+//
+// Swing-leg ground-frame compensation (swing_hip_roll): the swing foot is planned in a torso frame
+// that is assumed upright. When the trunk rolls by e towards the swing side (the stance hip roll
+// gives under the load), the swing leg rolls with it, its foot moves inwards and drops, and it
+// touches down early. Rolling the swing leg back by the measured roll error at its hip,
+//   dq_hip_roll(swing) = -(k_angle * e + k_rate * rate) * swing share,
+// keeps the swing leg's direction (and the foot's tilt) where the plan put it in the world; k_angle
+// = 1 is the full geometric correction. The swing share is 1 - the leg's load share (0 in double
+// support with the weight split, 1 for the foot in the air).
 #include <string>
 
 #include "darwin/controller/leg_kinematics.hpp"
@@ -21,6 +30,7 @@ struct BalanceGains {
 struct BalanceParams {
   BalanceGains hip_roll, ankle_roll;                // fed by roll
   BalanceGains hip_pitch, knee, ankle_pitch;        // fed by pitch
+  BalanceGains swing_hip_roll;                      // fed by roll, swing leg only (see above)
   double max_offset = 0.15;                         // rad per joint
   bool stance_only = false;  // true: roll terms only on the loaded leg(s), weighted by load share
 };

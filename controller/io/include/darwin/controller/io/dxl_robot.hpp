@@ -42,6 +42,7 @@ struct FootReading {
 struct RobotState {
   std::array<double, kJoints> position_rad{};
   std::array<double, kJoints> velocity_rad_s{};
+  std::array<double, kJoints> load_fraction{};  // PRESENT_LOAD, -1..1 of max torque (positive = CCW)
   std::array<bool, kJoints> joint_valid{};
   bool imu_valid = false;
   protocols::BodyVector specific_force_mps2;  // body frame x fwd, y left, z up
