@@ -52,6 +52,11 @@ int run(const SimOptions& opt) {
     ode::OdePlantConfig cfg;
     cfg.seed = opt.seed;
     cfg.scenario_path = opt.scenario;
+    if (opt.ode_iterations > 0) cfg.quickstep_iterations = opt.ode_iterations;
+    if (opt.ode_step_s > 0) cfg.step_s = opt.ode_step_s;
+    if (opt.ode_armature == "none") cfg.servo.armature_mode = ode::ArmatureMode::None;
+    if (opt.ode_armature == "child") cfg.servo.armature_mode = ode::ArmatureMode::ChildInertia;
+    if (opt.ode_armature == "joint-row") cfg.servo.armature_mode = ode::ArmatureMode::JointRow;
     std::string err;
     auto p = ode::make_ode_plant(cfg, &err);
     if (!p) {

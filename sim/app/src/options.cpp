@@ -78,7 +78,7 @@ std::optional<SimOptions> parse_options(int argc, char** argv) {
   app.add_option("--clock", clock, "lockstep: simulated time advances one --period before each BULK_READ is\n"
                                    "answered (exactly repeatable); realtime: time follows the wall clock (default)")
       ->type_name("lockstep|realtime")->group("Simulation");
-  app.add_option("--period", period, "Lockstep control period in ms (default 10)")->type_name("MS")->group("Simulation");
+  app.add_option("--period", period, "Lockstep control period in ms (default 30)")->type_name("MS")->group("Simulation");
   app.add_option("--step", step, "Realtime: plant step in ms (default 1)")->type_name("MS")->group("Simulation");
   app.add_flag("--wire-timing", o.wire_timing, "Delay every reply by its byte time at the CM730 baud (10 bits/byte)\n"
                                               "plus the device's return delay; bulk replies are chained in time")
@@ -135,9 +135,19 @@ std::optional<SimOptions> parse_options(int argc, char** argv) {
   app.add_option("--scenario", o.scenario, "ODE plant: scenario YAML (start pose, pushes, buttons, ground)")->type_name("FILE")->group("ODE plant");
   app.add_option("--log", o.log, "ODE plant: ground-truth CSV, one row per control period")->type_name("FILE")->group("ODE plant");
   app.add_flag("--stop-on-fall", o.stop_on_fall, "ODE plant: exit with status 3 when the robot falls")->group("ODE plant");
+  app.add_option("--ode-iterations", o.ode_iterations, "ODE plant: QuickStep iterations per step (default 30)")
+      ->check(CLI::Range(1, 1000))->type_name("N")->group("ODE plant");
+  double ode_step_ms = 0;
+  app.add_option("--ode-step", ode_step_ms, "ODE plant: physics step in ms (default 1)")
+      ->check(CLI::Range(0.1, 10.0))->type_name("MS")->group("ODE plant");
+  app.add_option("--ode-armature", o.ode_armature, "ODE plant: where the MX-28 reflected rotor inertia goes: child (default,\n"
+                                                    "added to the child link; cheap, over-counts when the link turns in the world),\n"
+                                                    "joint-row (exact, needs ~100+ --ode-iterations) or none")
+      ->check(CLI::IsMember({"none", "child", "joint-row"}))->type_name("MODE")->group("ODE plant");
 
   try {
     app.parse(argc, argv);
+    o.ode_step_s = ode_step_ms / 1000.0;
   } catch (const CLI::CallForHelp&) {
     std::cout << app.help();
     return std::nullopt;

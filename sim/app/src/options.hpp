@@ -37,6 +37,9 @@ struct SimOptions {
   std::string scenario;
   std::string log;
   bool stop_on_fall = false;
+  int ode_iterations = 0;          // 0 = the plant's default
+  double ode_step_s = 0;           // 0 = the plant's default
+  std::string ode_armature;        // "" = the plant's default; none | child | joint-row
 
   bool verbose = false;
   int rt_priority = 0;  // > 0: run under SCHED_FIFO at this priority

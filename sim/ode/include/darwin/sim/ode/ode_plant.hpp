@@ -61,7 +61,7 @@ struct OdePlantConfig {
   std::string torso_com_variant;  // empty = scenario's choice, else the URDF's value
 
   double step_s = 0.001;
-  int quickstep_iterations = 10;
+  int quickstep_iterations = 30;  // converged joint torques under walking loads (sim/ode/README.md)
   double quickstep_sor = 1.3;     // ODE default over-relaxation
   double world_erp = 0.2;         // joint error reduction (ODE default)
   double world_cfm = 1e-5;        // ODE/Webots default
