@@ -54,6 +54,8 @@ int run(const SimOptions& opt) {
     cfg.scenario_path = opt.scenario;
     if (opt.ode_iterations > 0) cfg.quickstep_iterations = opt.ode_iterations;
     if (opt.ode_step_s > 0) cfg.step_s = opt.ode_step_s;
+    if (opt.ode_sor > 0) cfg.quickstep_sor = opt.ode_sor;
+    if (opt.ode_contact_cfm > 0) cfg.contact.soft_cfm = opt.ode_contact_cfm;
     if (opt.ode_armature == "none") cfg.servo.armature_mode = ode::ArmatureMode::None;
     if (opt.ode_armature == "child") cfg.servo.armature_mode = ode::ArmatureMode::ChildInertia;
     if (opt.ode_armature == "joint-row") cfg.servo.armature_mode = ode::ArmatureMode::JointRow;

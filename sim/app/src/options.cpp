@@ -140,6 +140,10 @@ std::optional<SimOptions> parse_options(int argc, char** argv) {
   double ode_step_ms = 0;
   app.add_option("--ode-step", ode_step_ms, "ODE plant: physics step in ms (default 1)")
       ->check(CLI::Range(0.1, 10.0))->type_name("MS")->group("ODE plant");
+  app.add_option("--ode-sor", o.ode_sor, "ODE plant: QuickStep over-relaxation (default 1.3)")
+      ->check(CLI::Range(0.1, 2.0))->type_name("W")->group("ODE plant");
+  app.add_option("--ode-contact-cfm", o.ode_contact_cfm, "ODE plant: ground contact softness CFM (default 1e-4)")
+      ->check(CLI::Range(1e-9, 1.0))->type_name("CFM")->group("ODE plant");
   app.add_option("--ode-armature", o.ode_armature, "ODE plant: where the MX-28 reflected rotor inertia goes: child (default,\n"
                                                     "added to the child link; cheap, over-counts when the link turns in the world),\n"
                                                     "joint-row (exact, needs ~100+ --ode-iterations) or none")

@@ -39,6 +39,8 @@ struct SimOptions {
   bool stop_on_fall = false;
   int ode_iterations = 0;          // 0 = the plant's default
   double ode_step_s = 0;           // 0 = the plant's default
+  double ode_sor = 0;              // 0 = the plant's default
+  double ode_contact_cfm = 0;      // 0 = the plant's default
   std::string ode_armature;        // "" = the plant's default; none | child | joint-row
 
   bool verbose = false;
