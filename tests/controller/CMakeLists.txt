@@ -22,3 +22,9 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/closed_loop/CMakeLists.txt)
   add_subdirectory(closed_loop)
 endif()
+
+# One darwin-walk tick including the bus traffic encode/decode (in-memory link); not a ctest test.
+if(TARGET darwin_controller_io)
+  add_executable(bench_controller_tick bench_controller_tick.cpp)
+  target_link_libraries(bench_controller_tick PRIVATE darwin_controller_core darwin_controller_io benchmark::benchmark)
+endif()
