@@ -163,6 +163,36 @@ TEST(ClosedLoop, TurnsAtPointThreeRadiansPerSecond) {
   EXPECT_NEAR(progress(run.truth).heading, 6.0, 1.2);
 }
 
+TEST(ClosedLoop, SigintFinishesTheStepAndStands) {
+  const auto dir = darwin::sim::apptest::make_temp_dir();
+  const auto truth_path = dir / "truth.csv";
+  int exit_code = -1;
+  std::string out;
+  {
+    SimProcess sim({"--plant", "ode", "--clock", "lockstep", "--log", truth_path.string()}, false);
+    Process walk(DARWIN_WALK_EXE, {"--port", sim.link(), "--clock", "lockstep", "--walk", "0.1,0,0@600"}, dir,
+                 "darwin-walk");
+    // Let it get well into the walk (lockstep runs faster than real time), then interrupt.
+    std::this_thread::sleep_for(1500ms);
+    ASSERT_TRUE(walk.running()) << walk.stderr_text();
+    walk.signal(SIGINT);
+    exit_code = walk.wait(60s);
+    out = walk.stdout_text();
+  }
+  const Table truth = read_csv(truth_path);
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(exit_code, 0) << out;
+  EXPECT_NE(out.find("interrupted"), std::string::npos) << out;
+  ASSERT_GT(truth.rows, 300u);
+  EXPECT_FALSE(fell(truth));
+  EXPECT_GT(progress(truth).forward, 0.1) << "it was walking when interrupted";
+  // Standing at the end: both feet carry weight, the trunk is still.
+  const auto &fl = truth.col("force_l"), &fr = truth.col("force_r"), &x = truth.col("base_x");
+  EXPECT_GT(fl.back(), 5.0);
+  EXPECT_GT(fr.back(), 5.0);
+  EXPECT_NEAR(x.back(), x[x.size() - 20], 0.005) << "still moving after the stop";
+}
+
 // ---- bad input: one clear line, non-zero exit, and not a single motion command on the bus --------
 
 namespace {
