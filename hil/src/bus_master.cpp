@@ -255,6 +255,20 @@ struct DropTally {
 };
 }  // namespace
 
+BusMaster::Receive BusMaster::receive_more(Clock::time_point deadline, TxResult& result, std::uint64_t& rx) {
+  const auto left = std::chrono::duration_cast<microseconds>(deadline - Clock::now());
+  if (left.count() <= 0) return Receive::Deadline;
+  const LinkResult r = link_.read_some(rx_, left);
+  if (!r.ok()) {
+    link_failed(result, r);
+    return Receive::LinkFailed;
+  }
+  if (!r.bytes) return Receive::Nothing;
+  rx += r.bytes;
+  parser_.feed(std::span<const std::uint8_t>(rx_.data(), r.bytes));
+  return Receive::Bytes;
+}
+
 // Waits for the status packet of result.id carrying out.size() data bytes. Sets result.status.
 void BusMaster::wait_reply(TxResult& result, std::span<std::uint8_t> out, Clock::time_point deadline) {
   bool any_bytes = false, wrong = false;
@@ -284,21 +298,15 @@ void BusMaster::wait_reply(TxResult& result, std::span<std::uint8_t> out, Clock:
       drops.note(ev.reason, ev.dropped_bytes);
       continue;
     }
-    const auto left = std::chrono::duration_cast<microseconds>(deadline - Clock::now());
-    if (left.count() <= 0) break;
-    const LinkResult r = link_.read_some(rx_, left);
-    if (!r.ok()) {
-      link_failed(result, r);
+    const Receive got = receive_more(deadline, result, rx);
+    if (got == Receive::Deadline) break;
+    if (got == Receive::LinkFailed) {
       std::lock_guard lock(stats_mutex_);
       bus_.dropped_bytes += drops.bytes;
       bus_.rx_bytes += rx;
       return;
     }
-    if (r.bytes) {
-      any_bytes = true;
-      rx += r.bytes;
-      parser_.feed(std::span<const std::uint8_t>(rx_.data(), r.bytes));
-    }
+    any_bytes = any_bytes || got == Receive::Bytes;
   }
   drops.note(proto::DropReason::Truncated, parser_.abandon_partial());
   if (drops.corrupt || (any_bytes && !wrong)) {
@@ -496,17 +504,11 @@ void BusMaster::run_bulk(BulkRead& plan, TxResult& result, Clock::time_point dea
       drops.note(ev.reason, ev.dropped_bytes);
       continue;
     }
-    const auto left = std::chrono::duration_cast<microseconds>(deadline - Clock::now());
-    if (left.count() <= 0) break;
-    const LinkResult r = link_.read_some(rx_, left);
-    if (!r.ok()) {
-      link_failed(result, r);
+    const Receive got = receive_more(deadline, result, rx);
+    if (got == Receive::Deadline) break;
+    if (got == Receive::LinkFailed) {
       link_ok = false;
       break;
-    }
-    if (r.bytes) {
-      rx += r.bytes;
-      parser_.feed(std::span<const std::uint8_t>(rx_.data(), r.bytes));
     }
   }
   if (outstanding > 0) drops.note(proto::DropReason::Truncated, parser_.abandon_partial());
