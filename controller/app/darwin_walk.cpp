@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -153,6 +154,7 @@ int main(int argc, char** argv) {
   double duration = 10.0;
   std::uint32_t baud = 1'000'000;
   bool print_gains = false;
+  double timeout_margin_ms = 5.0;
   cli.add_option("--port", port, "serial port or pseudo-tty of the CM730 (or darwin-sim)");
   cli.add_option("--baud", baud, "line rate in bit/s")->check(CLI::Range(9600u, 4'500'000u));
   cli.add_option("--config", config_path, "YAML configuration (see assets/controller/default.yaml)")->check(CLI::ExistingFile);
@@ -161,6 +163,10 @@ int main(int argc, char** argv) {
   cli.add_option("--log", log_path, "controller CSV log, flushed every tick");
   cli.add_option("--clock", clock_name, "realtime (default; absolute-time sleeps) or lockstep (free-running, for darwin-sim --clock lockstep)")
       ->check(CLI::IsMember({"realtime", "lockstep"}));
+  cli.add_option("--timeout-margin-ms", timeout_margin_ms,
+                 "fixed part of every reply deadline (default 5 ms: USB round trip with a 1 ms FTDI latency timer; "
+                 "see hil/README.md). Raise it for a 16 ms latency timer or a loaded machine")
+      ->check(CLI::Range(0.1, 1000.0));
   cli.add_flag("--print-gains", print_gains, "print the preview-control gains and the DARE residual, then exit");
   try {
     cli.parse(argc, argv);
@@ -211,7 +217,9 @@ int main(int argc, char** argv) {
   link_options.baud = baud;
   auto opened = hil::SerialLink::open(port, link_options);
   if (!opened.link) return fail(kExitPort, opened.status.message);
-  hil::BusMaster bus(*opened.link);
+  hil::BusMasterConfig bus_config;
+  bus_config.timing.margin = std::chrono::microseconds(static_cast<std::int64_t>(timeout_margin_ms * 1000));
+  hil::BusMaster bus(*opened.link, bus_config);
   io::DxlRobotConfig robot_config;
   robot_config.imu = cfg.imu;
   io::DxlRobot robot(bus, robot_config);

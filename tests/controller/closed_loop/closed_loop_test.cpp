@@ -66,7 +66,10 @@ WalkRun run_walk(const std::vector<std::string>& walk_args, const std::vector<st
   sim_args.insert(sim_args.end(), sim_extra.begin(), sim_extra.end());
   {
     SimProcess sim(sim_args, /*ideal_lockstep=*/false);
-    std::vector<std::string> args{"--port", sim.link(), "--clock", "lockstep", "--log", ctl_path.string()};
+    // Lockstep: a longer reply deadline changes nothing in the simulation; it only keeps a loaded CI
+    // machine from turning a late reply into a missed period.
+    std::vector<std::string> args{"--port", sim.link(), "--clock", "lockstep", "--log", ctl_path.string(),
+                                  "--timeout-margin-ms", "200"};
     args.insert(args.end(), walk_args.begin(), walk_args.end());
     Process walk(DARWIN_WALK_EXE, args, dir, "darwin-walk");
     run.exit_code = walk.wait(300s);
@@ -170,10 +173,10 @@ TEST(ClosedLoop, SigintFinishesTheStepAndStands) {
   std::string out;
   {
     SimProcess sim({"--plant", "ode", "--clock", "lockstep", "--log", truth_path.string()}, false);
-    Process walk(DARWIN_WALK_EXE, {"--port", sim.link(), "--clock", "lockstep", "--walk", "0.1,0,0@600"}, dir,
+    Process walk(DARWIN_WALK_EXE, {"--port", sim.link(), "--clock", "lockstep", "--timeout-margin-ms", "200", "--walk", "0.1,0,0@600"}, dir,
                  "darwin-walk");
     // Let it get well into the walk (lockstep runs faster than real time), then interrupt.
-    std::this_thread::sleep_for(1500ms);
+    std::this_thread::sleep_for(3000ms);
     ASSERT_TRUE(walk.running()) << walk.stderr_text();
     walk.signal(SIGINT);
     exit_code = walk.wait(60s);

@@ -30,7 +30,11 @@ Trace read_accelerometer(const std::string& scenario, double seconds) {
   EXPECT_TRUE(opened.link) << opened.status.message;
   Trace t;
   if (!opened.link) return t;
-  hil::BusMaster bus(*opened.link);
+  // Lockstep: waiting longer changes nothing in the simulation, so the deadline is generous for
+  // loaded CI machines.
+  hil::BusMasterConfig config;
+  config.timing.margin = std::chrono::milliseconds(500);
+  hil::BusMaster bus(*opened.link, config);
   const std::vector<p::BulkReadEntry> entries{{p::cm730::kId, p::cm730::kAccelX, 6}};
   hil::BulkRead plan(entries);
   for (int k = 0; k < static_cast<int>(seconds / 0.01); ++k) {
