@@ -411,15 +411,23 @@ TxResult BusMaster::read_word(std::uint8_t id, std::uint8_t address, std::uint16
   return r;
 }
 
-TxResult BusMaster::write(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data) {
-  const auto instr = code(proto::Instruction::Write);
-  if (id > proto::kBroadcastId) return invalid(id, instr, "WRITE needs ID 0..253 or 254 (broadcast)");
+// WRITE and REG_WRITE: same layout, same reply rules.
+TxResult BusMaster::write_instruction(proto::Instruction instruction, std::uint8_t id, std::uint8_t address,
+                                      std::span<const std::uint8_t> data) {
+  const auto instr = code(instruction);
+  if (id > proto::kBroadcastId)
+    return invalid(id, instr, proto::instruction_name(instr) + " needs ID 0..253 or 254 (broadcast)");
   std::lock_guard lock(tx_mutex_);
   tx_.clear();
-  const auto st = proto::encode_write(tx_, id, address, data);
+  const auto st = instruction == proto::Instruction::Write ? proto::encode_write(tx_, id, address, data)
+                                                           : proto::encode_reg_write(tx_, id, address, data);
   if (st != proto::EncodeStatus::Ok) return invalid(id, instr, proto::to_string(st));
   if (id == proto::kBroadcastId) return broadcast(id, instr);
   return unicast(id, instr, {});
+}
+
+TxResult BusMaster::write(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data) {
+  return write_instruction(proto::Instruction::Write, id, address, data);
 }
 
 TxResult BusMaster::write_byte(std::uint8_t id, std::uint8_t address, std::uint8_t value) {
@@ -434,14 +442,7 @@ TxResult BusMaster::write_word(std::uint8_t id, std::uint8_t address, std::uint1
 }
 
 TxResult BusMaster::reg_write(std::uint8_t id, std::uint8_t address, std::span<const std::uint8_t> data) {
-  const auto instr = code(proto::Instruction::RegWrite);
-  if (id > proto::kBroadcastId) return invalid(id, instr, "REG_WRITE needs ID 0..253 or 254 (broadcast)");
-  std::lock_guard lock(tx_mutex_);
-  tx_.clear();
-  const auto st = proto::encode_reg_write(tx_, id, address, data);
-  if (st != proto::EncodeStatus::Ok) return invalid(id, instr, proto::to_string(st));
-  if (id == proto::kBroadcastId) return broadcast(id, instr);
-  return unicast(id, instr, {});
+  return write_instruction(proto::Instruction::RegWrite, id, address, data);
 }
 
 TxResult BusMaster::action(std::uint8_t id) {

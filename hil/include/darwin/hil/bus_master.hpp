@@ -220,6 +220,8 @@ class BusMaster {
                   std::chrono::steady_clock::time_point deadline);
   void run_bulk(BulkRead& plan, TxResult& result, std::chrono::steady_clock::time_point deadline);
   void link_failed(TxResult& result, const LinkResult& link);
+  TxResult write_instruction(protocols::Instruction instruction, std::uint8_t id, std::uint8_t address,
+                             std::span<const std::uint8_t> data);
   // Waits (until `deadline`) for more reply bytes and feeds them to the parser.
   enum class Receive : std::uint8_t { Bytes, Nothing, Deadline, LinkFailed };
   Receive receive_more(std::chrono::steady_clock::time_point deadline, TxResult& result, std::uint64_t& rx);
