@@ -101,28 +101,27 @@ Progress progress(const Table& truth) {
   return {std::cos(y0) * dx + std::sin(y0) * dy, -std::sin(y0) * dx + std::cos(y0) * dy, turned};
 }
 
-// Measured centre of pressure (ground truth) against the controller's ZMP reference, both in the
-// controller's walk frame (aligned at the first walking tick by the COM), RMS in metres.
+// Measured centre of pressure (ground truth) against the controller's ZMP reference, RMS in metres.
+// The frames coincide by construction: darwin-sim's origin is midway between the soles at t = 0 with x
+// along the initial heading, darwin-walk's walk frame starts midway between the feet, x forward (the
+// 1 mm between ankle axis and sole centre is below anything measured here).
 double cop_vs_zmp_reference_rms(const WalkRun& run) {
   const auto &tr = run.controller.col("t_run"), &zx = run.controller.col("zmp_ref_x"), &zy = run.controller.col("zmp_ref_y");
-  const auto &cx = run.controller.col("com_ref_x"), &cy = run.controller.col("com_ref_y"), &phase = run.controller.col("phase");
+  const auto& phase = run.controller.col("phase");
   const auto &tt = run.truth.col("t"), &px = run.truth.col("cop_x"), &py = run.truth.col("cop_y");
-  const auto &gx = run.truth.col("com_x"), &gy = run.truth.col("com_y");
   const auto &fl = run.truth.col("force_l"), &fr = run.truth.col("force_r");
   auto truth_row = [&](double t) {
     std::size_t i = std::lower_bound(tt.begin(), tt.end(), t - 1e-6) - tt.begin();
     return std::min(i, tt.size() - 1);
   };
   if (tr.empty()) return NAN;
-  const std::size_t i0 = truth_row(tr.front() + 0.01);
-  const double ox = gx[i0] - cx.front(), oy = gy[i0] - cy.front();
   double sum = 0;
   long n = 0;
   for (std::size_t k = 0; k < tr.size(); ++k) {
     if (phase[k] == 0) continue;  // standing
     const std::size_t i = truth_row(tr[k] + 0.01);
     if (std::isnan(px[i]) || fl[i] + fr[i] < 1.0) continue;  // no CoP without ground contact
-    sum += std::pow(px[i] - ox - zx[k], 2) + std::pow(py[i] - oy - zy[k], 2);
+    sum += std::pow(px[i] - zx[k], 2) + std::pow(py[i] - zy[k], 2);
     ++n;
   }
   return n ? std::sqrt(sum / static_cast<double>(n)) : NAN;
