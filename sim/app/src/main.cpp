@@ -53,6 +53,7 @@ int run(const SimOptions& opt) {
     cfg.seed = opt.seed;
     cfg.scenario_path = opt.scenario;
     if (opt.ode_iterations > 0) cfg.quickstep_iterations = opt.ode_iterations;
+    if (opt.ode_threads > 0) cfg.threads = opt.ode_threads;
     if (opt.ode_step_s > 0) cfg.step_s = opt.ode_step_s;
     if (opt.ode_sor > 0) cfg.quickstep_sor = opt.ode_sor;
     if (opt.ode_contact_cfm > 0) cfg.contact.soft_cfm = opt.ode_contact_cfm;

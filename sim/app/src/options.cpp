@@ -148,6 +148,10 @@ std::optional<SimOptions> parse_options(int argc, char** argv) {
                                                     "added to the child link; cheap, over-counts when the link turns in the world),\n"
                                                     "joint-row (exact, needs ~100+ --ode-iterations) or none")
       ->check(CLI::IsMember({"none", "child", "joint-row"}))->type_name("MODE")->group("ODE plant");
+  app.add_option("--ode-threads", o.ode_threads, "ODE plant: QuickStep threads (default 1). More is SLOWER on this robot\n"
+                                                  "(one island, thread hand-offs every iteration) and NOT repeatable\n"
+                                                  "(row order depends on thread timing): refused with --clock lockstep")
+      ->check(CLI::Range(1, 16))->type_name("N")->group("ODE plant");
 
   try {
     app.parse(argc, argv);
@@ -181,6 +185,8 @@ std::optional<SimOptions> parse_options(int argc, char** argv) {
     o.clock = ClockKind::Realtime;
   else
     throw UsageError("--clock: '" + clock + "' is not one of lockstep, realtime");
+  if (o.clock == ClockKind::Lockstep && o.ode_threads > 1)
+    throw UsageError("--ode-threads: more than 1 thread makes a run depend on thread timing; lockstep runs replay exactly");
   o.period_s = in_range(period, "--period", 0.01, 10'000) / 1000.0;
   o.realtime_step_s = in_range(step, "--step", 0.01, 1000) / 1000.0;
   o.bus.inter_byte_timeout = ms(in_range(inter_byte, "--inter-byte-timeout", 0.001, 60'000));

@@ -42,6 +42,7 @@ struct SimOptions {
   double ode_sor = 0;              // 0 = the plant's default
   double ode_contact_cfm = 0;      // 0 = the plant's default
   std::string ode_armature;        // "" = the plant's default; none | child | joint-row
+  int ode_threads = 0;             // 0 = the plant's default (1); > 1 not with --clock lockstep
 
   bool verbose = false;
   int rt_priority = 0;  // > 0: run under SCHED_FIFO at this priority

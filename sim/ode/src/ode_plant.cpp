@@ -42,6 +42,7 @@ std::string check_config(const OdePlantConfig& c) {
   auto bad = [](const std::string& name, const std::string& rule) { return "OdePlantConfig." + name + " " + rule; };
   if (!(c.step_s > 0.0 && c.step_s <= 0.02)) return bad("step_s", "must be in (0, 0.02] s");
   if (c.quickstep_iterations < 1 || c.quickstep_iterations > 1000) return bad("quickstep_iterations", "must be 1..1000");
+  if (c.threads < 1 || c.threads > 16) return bad("threads", "must be 1..16");
   if (!(c.quickstep_sor > 0.0 && c.quickstep_sor < 2.0)) return bad("quickstep_sor", "must be in (0, 2)");
   if (!(c.world_erp >= 0.0 && c.world_erp <= 1.0)) return bad("world_erp", "must be in [0, 1]");
   if (!(c.world_cfm >= 0.0)) return bad("world_cfm", "must be >= 0");
@@ -97,12 +98,18 @@ struct OdePlant::Impl {
   double h = 0.001;
 
   dWorldID world = nullptr;
+  dThreadingImplementationID threading = nullptr;  // threads > 1 only
+  dThreadingThreadPoolID thread_pool = nullptr;
   dSpaceID space = nullptr;
   dGeomID ground = nullptr;
   dJointGroupID contact_group = nullptr;
   std::vector<dBodyID> bodies;
   std::vector<dJointID> hinges, amotors;
   std::vector<int> joint_servo;  // servo index per joint, -1 = passive
+  // Hinge angles and rates of the current state, read once after each step (the servos' finish()
+  // and the next step's plan() see the same state; ODE's atan2-based getHingeAngle is not cheap).
+  std::vector<double> joint_q, joint_qd;
+  bool joint_cache_valid = false;
   std::vector<dGeomID> geoms;
   std::vector<int> geom_link, geom_shape;
   std::vector<std::vector<int>> tree_distance;
@@ -155,6 +162,15 @@ struct OdePlant::Impl {
   dJointID hang = nullptr;
 
   ~Impl() {
+    if (threading) {
+      if (world) dWorldSetStepThreadingImplementation(world, nullptr, nullptr);
+      dThreadingImplementationShutdownProcessing(threading);
+      if (thread_pool) {
+        dThreadingThreadPoolWaitIdleState(thread_pool);
+        dThreadingFreeThreadPool(thread_pool);
+      }
+      dThreadingFreeImplementation(threading);
+    }
     if (contact_group) dJointGroupDestroy(contact_group);
     if (space) dSpaceDestroy(space);  // destroys the geoms it holds
     if (ground) dGeomDestroy(ground);
@@ -338,6 +354,7 @@ struct OdePlant::Impl {
       c.goal_position_rad = a;
       commands[s] = c;
     }
+    joint_cache_valid = false;
   }
 
   // --- stepping ---------------------------------------------------------------------------------
@@ -413,10 +430,23 @@ struct OdePlant::Impl {
     }
   }
 
+  void read_joints() {
+    joint_q.resize(hinges.size());
+    joint_qd.resize(hinges.size());
+    for (size_t j = 0; j < hinges.size(); ++j) {
+      joint_q[j] = dJointGetHingeAngle(hinges[j]);
+      joint_qd[j] = dJointGetHingeAngleRate(hinges[j]);
+    }
+    joint_cache_valid = true;
+  }
+  double hinge_angle(size_t j) const { return joint_cache_valid ? joint_q[j] : dJointGetHingeAngle(hinges[j]); }
+  double hinge_rate(size_t j) const { return joint_cache_valid ? joint_qd[j] : dJointGetHingeAngleRate(hinges[j]); }
+
   void drive_servos() {
     const double V = cfg.supply_voltage_v;
+    if (!joint_cache_valid) read_joints();
     for (size_t j = 0; j < hinges.size(); ++j) {
-      const double angle = dJointGetHingeAngle(hinges[j]);
+      const double angle = joint_q[j];
       if (cfg.joint_stops) {
         const auto& jm = model.joints[j];
         const bool near = angle < jm.lower + kStopMargin || angle > jm.upper - kStopMargin;
@@ -430,7 +460,7 @@ struct OdePlant::Impl {
       const int s = joint_servo[j];
       if (s < 0) continue;
       const double sign = model.servos[s].sign;
-      const double rate = dJointGetHingeAngleRate(hinges[j]);
+      const double rate = joint_qd[j];
       const MotorRow row = servos[s].plan(commands[s], power, V, model.servo_from_joint(s, angle), rate * sign, h);
       if (row.active) {
         dJointSetHingeParam(hinges[j], dParamVel, sign * row.target_velocity);
@@ -555,12 +585,12 @@ struct OdePlant::Impl {
     dWorldQuickStep(world, h);
     ode_seed = dRandGetSeed();
     ++steps;
+    read_joints();
     read_contacts();
     for (size_t j = 0; j < hinges.size(); ++j) {
       const int s = joint_servo[j];
       if (s < 0) continue;
-      servos[s].finish(cfg.supply_voltage_v, model.servo_from_joint(s, dJointGetHingeAngle(hinges[j])),
-                       dJointGetHingeAngleRate(hinges[j]) * model.servos[s].sign);
+      servos[s].finish(cfg.supply_voltage_v, model.servo_from_joint(s, joint_q[j]), joint_qd[j] * model.servos[s].sign);
     }
     update_imu();
     detect_fall();
@@ -588,6 +618,7 @@ struct OdePlant::Impl {
       const dReal* p = dBodyGetPosition(b);
       dBodySetPosition(b, p[0] + shift.x(), p[1] + shift.y(), p[2] + shift.z());
     }
+    joint_cache_valid = false;
     if (hang) dJointSetFixed(hang);
     steps = 0;
     target_time = 0.0;
@@ -659,6 +690,15 @@ std::unique_ptr<OdePlant> make_ode_plant(const OdePlantConfig& config, std::stri
   dWorldSetContactSurfaceLayer(impl->world, c.contact.surface_layer);
   dWorldSetContactMaxCorrectingVel(impl->world, c.contact.max_correcting_vel);
   dWorldSetAutoDisableFlag(impl->world, 0);
+  if (c.threads > 1) {
+    impl->threading = dThreadingAllocateMultiThreadedImplementation();
+    if (!impl->threading) return fail("OdePlantConfig.threads: this libode has no built-in threading");
+    impl->thread_pool = dThreadingAllocateThreadPool(static_cast<unsigned>(c.threads), 0, dAllocateMaskAll, nullptr);
+    if (!impl->thread_pool) return fail("OdePlantConfig.threads: could not start the ODE thread pool");
+    dThreadingThreadPoolServeMultiThreadedImplementation(impl->thread_pool, impl->threading);
+    dWorldSetStepIslandsProcessingMaxThreadCount(impl->world, static_cast<unsigned>(c.threads));
+    dWorldSetStepThreadingImplementation(impl->world, dThreadingImplementationGetFunctions(impl->threading), impl->threading);
+  }
   impl->space = dSimpleSpaceCreate(nullptr);
   dSpaceSetCleanup(impl->space, 1);
   const auto& n = impl->ground_normal;
@@ -718,8 +758,8 @@ ServoState OdePlant::servo_state(int index) const {
   const auto& m = impl_->model;
   const int j = m.servos[index].joint_index;
   const auto& servo = impl_->servos[index];
-  st.position_rad = servo.quantize(m.servo_from_joint(index, dJointGetHingeAngle(impl_->hinges[j])));
-  st.velocity_rad_s = dJointGetHingeAngleRate(impl_->hinges[j]) * m.servos[index].sign;
+  st.position_rad = servo.quantize(m.servo_from_joint(index, impl_->hinge_angle(j)));
+  st.velocity_rad_s = impl_->hinge_rate(j) * m.servos[index].sign;
   const double ts = impl_->cfg.servo.stall_torque(impl_->cfg.supply_voltage_v);
   st.load_fraction = std::clamp(servo.motor_torque() / ts, -1.0, 1.0);
   st.voltage_v = impl_->cfg.supply_voltage_v;
@@ -741,8 +781,14 @@ ServoCommand OdePlant::servo_command(int index) const { return impl_->commands.a
 bool OdePlant::fallen() const { return impl_->fallen; }
 std::optional<double> OdePlant::fall_time_s() const { return impl_->fall_time; }
 const std::vector<PlantEvent>& OdePlant::events() const { return impl_->events; }
-double OdePlant::joint_angle(int j) const { return dJointGetHingeAngle(impl_->hinges.at(j)); }
-double OdePlant::joint_rate(int j) const { return dJointGetHingeAngleRate(impl_->hinges.at(j)); }
+double OdePlant::joint_angle(int j) const {
+  (void)impl_->hinges.at(j);  // range check
+  return impl_->hinge_angle(j);
+}
+double OdePlant::joint_rate(int j) const {
+  (void)impl_->hinges.at(j);
+  return impl_->hinge_rate(j);
+}
 Eigen::Isometry3d OdePlant::link_pose(int link) const { return impl_->link_pose(link); }
 double OdePlant::motor_torque(int s) const { return impl_->servos.at(s).motor_torque(); }
 int OdePlant::ground_contact_count() const { return static_cast<int>(impl_->ground_contacts.size()); }
@@ -782,7 +828,7 @@ GroundTruth OdePlant::ground_truth() const {
   g.foot_force_n = I.foot_force;
   g.push_force = I.current_push;
   for (int s = 0; s < kServoCount; ++s)
-    g.joint_angles[s] = I.model.servo_from_joint(s, dJointGetHingeAngle(I.hinges[I.model.servos[s].joint_index]));
+    g.joint_angles[s] = I.model.servo_from_joint(s, I.hinge_angle(I.model.servos[s].joint_index));
   g.fallen = I.fallen;
   return g;
 }

@@ -1,8 +1,8 @@
 // bench_sim_ode: cost of one physics step of the ODE DARwIn-OP and the real-time factor, standing
 // and during a sideways push, at the default 1 ms step. Google Benchmark; the counters are
-//   s_per_step   - wall-clock time per physics step
+//   s_per_step   - wall-clock time per physics step (UseRealTime: the threaded case sleeps on its pool)
 //   realtime_x   - simulated seconds per wall-clock second
-// The argument is the QuickStep iteration count (10 = the default).
+// The arguments are the QuickStep iteration count (30 = the default) and OdePlantConfig::threads.
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -13,17 +13,19 @@ using namespace darwin::sim::ode;
 
 namespace {
 
-OdePlantConfig config(const std::string& scenario, int iterations) {
+OdePlantConfig config(const std::string& scenario, int iterations, int threads) {
   OdePlantConfig c;
   c.scenario_path = default_assets_dir() + "/scenarios/" + scenario;
   c.quickstep_iterations = iterations;
+  c.threads = threads;
   return c;
 }
 
 void run(benchmark::State& state, const std::string& scenario, double from_s, bool repeat_push) {
   std::string err;
   const int iterations = static_cast<int>(state.range(0));
-  auto plant = make_ode_plant(config(scenario, iterations), &err);
+  const int threads = static_cast<int>(state.range(1));
+  auto plant = make_ode_plant(config(scenario, iterations, threads), &err);
   if (!plant) {
     state.SkipWithError(err.c_str());
     return;
@@ -50,6 +52,6 @@ void BM_Push(benchmark::State& s) { run(s, "push-sideways.yaml", 1.45, true); }
 
 }  // namespace
 
-BENCHMARK(BM_Stand)->Arg(10)->Arg(20)->Arg(30)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
-BENCHMARK(BM_Push)->Arg(10)->Arg(20)->Arg(30)->Unit(benchmark::kMicrosecond)->MinTime(2.0);
+BENCHMARK(BM_Stand)->ArgsProduct({{10, 20, 30}, {1}})->Args({30, 2})->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Push)->ArgsProduct({{10, 20, 30}, {1}})->Args({30, 2})->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK_MAIN();

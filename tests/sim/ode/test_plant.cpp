@@ -403,3 +403,20 @@ TEST(Plant, SameSeedSameRun) {
   EXPECT_DOUBLE_EQ(a->imu().specific_force_mps2.y, b->imu().specific_force_mps2.y);
   EXPECT_DOUBLE_EQ(a->ground_truth().base_position.y(), b->ground_truth().base_position.y());
 }
+
+// OdePlantConfig::threads > 1 runs QuickStep on ODE's thread pool: it stands like the single-threaded
+// plant, but it is slower on this one-island robot and a run depends on thread timing (sim/ode/README.md),
+// so it is not the default and darwin-sim refuses it in lockstep.
+TEST(Plant, ThreadedQuickStepStands) {
+  OdePlantConfig c = test::scenario_config("stand.yaml");
+  c.threads = 2;
+  auto p = make(c);
+  ASSERT_TRUE(p);
+  p->advance(1.0);
+  EXPECT_FALSE(p->fallen());
+  EXPECT_NEAR(p->ground_truth().base_position.z(), 0.315, 0.01);
+  std::string err;
+  c.threads = 0;
+  EXPECT_FALSE(make_ode_plant(c, &err));
+  EXPECT_NE(err.find("threads"), std::string::npos) << err;
+}

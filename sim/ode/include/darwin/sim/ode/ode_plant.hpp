@@ -63,6 +63,9 @@ struct OdePlantConfig {
   double step_s = 0.001;
   int quickstep_iterations = 30;  // converged joint torques under walking loads (sim/ode/README.md)
   double quickstep_sor = 1.3;     // ODE default over-relaxation
+  // Threads for QuickStep (ODE's built-in thread pool, dWorldSetStepThreadingImplementation);
+  // 1 = ODE's single-threaded path in the calling thread (sim/ode/README.md: threads do not pay).
+  int threads = 1;
   double world_erp = 0.2;         // joint error reduction (ODE default)
   double world_cfm = 1e-5;        // ODE/Webots default
   double gravity = 9.81;
