@@ -2,7 +2,7 @@
 // The DARwIn-OP as an ODE 0.16 rigid-body simulation behind the Plant interface.
 //
 //   std::string err;
-//   darwin::sim::ode::OdePlantConfig cfg;                  // defaults: shipped assets, 1 ms, 20 iterations
+//   darwin::sim::ode::OdePlantConfig cfg;                  // defaults: shipped assets, 1 ms, 30 iterations
 //   cfg.scenario = *darwin::sim::ode::load_scenario(".../assets/scenarios/stand.yaml", &err);
 //   auto plant = darwin::sim::ode::make_ode_plant(cfg, &err);   // nullptr + err on any problem
 //   plant->set_servo_command(i, cmd); plant->advance(0.008); plant->imu(); ...
