@@ -244,6 +244,10 @@ int main(int argc, char** argv) {
     auto r = robot.read(state);
     if (!w.ok() || !r.ok()) {
       bus_error = !w.ok() ? w.message : r.message;
+      if (w.status == io::HwStatus::LinkLost || r.status == io::HwStatus::LinkLost) {
+        bus_failures = 1;  // the port is gone: waiting for more periods cannot help
+        return false;
+      }
       if (++bus_failures >= cfg.max_consecutive_bus_failures) return false;
     } else {
       bus_failures = 0;
@@ -312,7 +316,9 @@ int main(int argc, char** argv) {
       attitude.planned_pitch = cfg.generator.torso_pitch;
     }
     pose = full_pose(cfg, compliance, cfg.generator, out, &attitude);
-    if (!exchange(pose)) return fail(kExitBus, "lost the robot: " + bus_error + " (" + std::to_string(bus_failures) + " periods in a row)");
+    if (!exchange(pose))
+      return fail(kExitBus, "lost the robot: " + bus_error +
+                                (bus_failures > 1 ? " (" + std::to_string(bus_failures) + " periods in a row)" : ""));
 
     // Measured ZMP (cart-table, from the IMU) in the world frame, rotated by the planned torso heading.
     const double yaw = std::atan2(out.torso.linear()(1, 0), out.torso.linear()(0, 0));

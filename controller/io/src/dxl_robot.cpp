@@ -10,6 +10,13 @@ namespace darwin::controller::io {
 
 namespace p = darwin::protocols;
 
+namespace {
+// A failed link is final; a missed or corrupt reply is not.
+HwStatus failure_status(const hil::TxResult& r) {
+  return r.status == hil::TxStatus::LinkError ? HwStatus::LinkLost : HwStatus::BusError;
+}
+}  // namespace
+
 DxlRobot::DxlRobot(hil::BusMaster& bus, DxlRobotConfig config) : bus_(bus), config_(config) {}
 
 HwResult DxlRobot::connect() {
@@ -82,7 +89,7 @@ HwResult DxlRobot::write(const JointTargets& targets, int* clamped) {
   const auto r = bus_.sync_write(p::mx28::kSyncWriteStart, p::mx28::kSyncWriteLength,
                                  std::span(ids_).first(servo_count_),
                                  std::span(sync_data_).first(servo_count_ * p::mx28::kSyncWriteLength));
-  if (!r.ok()) return {HwStatus::BusError, "SYNC_WRITE failed: " + r.message()};
+  if (!r.ok()) return {failure_status(r), "SYNC_WRITE failed: " + r.message()};
   return {};
 }
 
@@ -133,7 +140,7 @@ HwResult DxlRobot::read(RobotState& state) {
   read_foot(p::fsr::kRightFootId, fsr_present_[0], state.right_foot);
   read_foot(p::fsr::kLeftFootId, fsr_present_[1], state.left_foot);
 
-  if (!r.ok()) return {HwStatus::BusError, "BULK_READ: " + r.message()};
+  if (!r.ok()) return {failure_status(r), "BULK_READ: " + r.message()};
   return {};
 }
 

@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <algorithm>
 #include <map>
+#include <memory>
 #include <numbers>
 #include <sstream>
 
@@ -16,6 +18,7 @@ namespace {
 
 using darwin::sim::apptest::Process;
 using darwin::sim::apptest::SimProcess;
+using darwin::sim::apptest::Clock;
 using namespace std::chrono_literals;
 
 // A CSV file as numeric columns by name (non-numeric cells read as NaN).
@@ -193,6 +196,40 @@ TEST(ClosedLoop, SigintFinishesTheStepAndStands) {
   EXPECT_GT(fl.back(), 5.0);
   EXPECT_GT(fr.back(), 5.0);
   EXPECT_NEAR(x.back(), x[x.size() - 20], 0.005) << "still moving after the stop";
+}
+
+TEST(ClosedLoop, VanishingRobotEndsTheRunWithOneLineAndAWholeLog) {
+  const auto dir = darwin::sim::apptest::make_temp_dir();
+  const auto log_path = dir / "controller.csv";
+  int exit_code = -1;
+  std::string err;
+  {
+    auto sim = std::make_unique<SimProcess>(std::vector<std::string>{"--plant", "ode", "--clock", "lockstep"}, false);
+    Process walk(DARWIN_WALK_EXE, {"--port", sim->link(), "--clock", "lockstep", "--walk", "0.1,0,0@600", "--log", log_path.string()},
+                 dir, "darwin-walk");
+    std::this_thread::sleep_for(1500ms);
+    ASSERT_TRUE(walk.running()) << walk.stderr_text();
+    sim->process().signal(SIGKILL);  // the robot's USB cable is pulled
+    const auto t0 = Clock::now();
+    exit_code = walk.wait(30s);
+    EXPECT_LT(Clock::now() - t0, 2s) << "a lost port must end the run at once";
+    err = walk.stderr_text();
+    sim.reset();
+  }
+  EXPECT_EQ(exit_code, 6);
+  EXPECT_TRUE(std::count(err.begin(), err.end(), '\n') == 1 && err.find("lost the robot") != std::string::npos) << err;
+  // Every row of the log is whole: the header's column count on every line, a newline at the end.
+  std::ifstream in(log_path);
+  std::string header, line, last;
+  std::getline(in, header);
+  const auto columns = std::count(header.begin(), header.end(), ',');
+  long rows = 0;
+  while (std::getline(in, line)) {
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), columns) << "row " << rows;
+    ++rows;
+  }
+  EXPECT_GT(rows, 10);
+  std::filesystem::remove_all(dir);
 }
 
 // ---- bad input: one clear line, non-zero exit, and not a single motion command on the bus --------

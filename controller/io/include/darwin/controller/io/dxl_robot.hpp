@@ -57,7 +57,8 @@ enum class HwStatus : std::uint8_t {
   Ok,
   NoCm730,        // CM730 did not answer the power-on write
   MissingServos,  // at least one servo of 1..20 did not answer
-  BusError,       // a per-period transaction failed (see message)
+  BusError,       // a per-period transaction failed (see message); the next period may succeed
+  LinkLost,       // the port itself failed (device unplugged, pty closed): nothing more will get through
   NotConnected,
 };
 
