@@ -82,3 +82,12 @@ safety:
   stop_timeout: 5.0     # finishing the step and standing may take this long (s)
   tilt_filter_time_constant: 0.5
   max_consecutive_bus_failures: 20
+
+# FSR feet (IDs 111/112, optional): when both boards answer, zmp_meas is their centre of pressure.
+# Cell positions of FSR1..FSR4 in each sole frame (origin under the ankle axis, x forward, y left).
+# UNCONFIRMED on hardware (the e-manual's figure is an image); the default is the sole box corners in
+# the order front-left, front-right, rear-right, rear-left of each sole (as darwin-sim reports them).
+fsr:
+  cells_left_m: [[0.0515, 0.044], [0.0515, -0.022], [-0.0535, -0.022], [-0.0535, 0.044]]
+  cells_right_m: [[0.0515, 0.022], [0.0515, -0.044], [-0.0535, -0.044], [-0.0535, 0.022]]
+  min_total_newton: 2.0

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "csv_log.hpp"
+#include "fsr_zmp.hpp"
 #include "darwin/controller/io/dxl_robot.hpp"
 #include "darwin/controller/walking_pattern_generator.hpp"
 #include "darwin/hil/bus_master.hpp"
@@ -277,7 +278,7 @@ int main(int argc, char** argv) {
   for (const auto& s : schedule) schedule_end += s.duration;
   const double g = cfg.generator.preview.model.gravity, zc = cfg.generator.preview.model.com_height;
   double zmp_err_sq = 0;
-  long zmp_samples = 0, steps_seen = 0;
+  long zmp_samples = 0, steps_seen = 0, fsr_samples = 0;
   double stop_began = -1;
   int exit_code = kExitOk;
   std::string exit_reason = "schedule done";
@@ -324,7 +325,12 @@ int main(int argc, char** argv) {
     const double yaw = std::atan2(out.torso.linear()(1, 0), out.torso.linear()(0, 0));
     const double ax = trunk.accel_forward() * std::cos(yaw) - trunk.accel_left() * std::sin(yaw);
     const double ay = trunk.accel_forward() * std::sin(yaw) + trunk.accel_left() * std::cos(yaw);
-    const double zmp_meas_x = out.com.x() - zc / g * ax, zmp_meas_y = out.com.y() - zc / g * ay;
+    double zmp_meas_x = out.com.x() - zc / g * ax, zmp_meas_y = out.com.y() - zc / g * ay;
+    // With FSR feet, their centre of pressure is the better measurement (no model, no tilt estimate).
+    if (const auto cop = app::fsr_zmp(state, out.left_foot, out.right_foot, cfg.fsr)) {
+      zmp_meas_x = cop->x, zmp_meas_y = cop->y;
+      ++fsr_samples;
+    }
     if (out.phase != GaitPhase::Standing) {
       zmp_err_sq += std::pow(zmp_meas_x - out.zmp_reference.x(), 2) + std::pow(zmp_meas_y - out.zmp_reference.y(), 2);
       ++zmp_samples;
@@ -364,9 +370,9 @@ int main(int argc, char** argv) {
   if (exit_code == kExitFell) robot.release();
 
   const auto stats = bus.bus_stats();
-  std::printf("darwin-walk: %s after %.2f s; %ld steps; ZMP tracking RMS (IMU estimate vs reference) %.1f mm; "
+  std::printf("darwin-walk: %s after %.2f s; %ld steps; ZMP tracking RMS (%s estimate vs reference) %.1f mm; "
               "bus: %llu transactions, %llu retries; %d realtime overruns; %d goals clamped to servo limits\n",
-              exit_reason.c_str(), walked, steps_seen,
+              exit_reason.c_str(), walked, steps_seen, fsr_samples > zmp_samples / 2 ? "FSR" : "IMU",
               zmp_samples ? 1000.0 * std::sqrt(zmp_err_sq / static_cast<double>(zmp_samples)) : 0.0,
               static_cast<unsigned long long>(stats.transactions), static_cast<unsigned long long>(stats.retries),
               overruns, clamped_total);

@@ -186,6 +186,19 @@ std::string load_walk_config(const std::string& path, WalkConfig& c) {
            c.upper_body_pose_rad[index] = number(kv.second, k + "." + name) * kDeg;
          }
        }},
+      {"fsr", [&](const YAML::Node& n, const std::string& k) {
+         auto cells = [](std::array<std::array<double, 2>, 4>& dst) {
+           return [&dst](const YAML::Node& v, const std::string& kk) {
+             if (!v.IsSequence() || v.size() != 4) throw ConfigError{kk + ": expected four [x, y] cell positions (FSR1..FSR4)" + where(v)};
+             for (std::size_t i = 0; i < 4; ++i) {
+               if (!v[i].IsSequence() || v[i].size() != 2) throw ConfigError{kk + ": each cell is [x, y] in metres" + where(v[i])};
+               for (std::size_t j = 0; j < 2; ++j) dst[i][j] = number(v[i][j], kk);
+             }
+           };
+         };
+         section(n, k, {{"cells_left_m", cells(c.fsr.left_cells)}, {"cells_right_m", cells(c.fsr.right_cells)},
+                        {"min_total_newton", num(c.fsr.min_total_newton)}});
+       }},
       {"imu", [&](const YAML::Node& n, const std::string& k) {
          section(n, k, {{"gyro_dps_per_count", num(c.imu.gyro.dps_per_count)},
                         {"accel_z_sign", [&](const YAML::Node& v, const std::string& kk) {

@@ -8,6 +8,7 @@
 #include "darwin/controller/balance.hpp"
 #include "darwin/controller/compliance.hpp"
 #include "darwin/controller/io/dxl_robot.hpp"
+#include "fsr_zmp.hpp"
 #include "darwin/controller/walking_pattern_generator.hpp"
 
 namespace darwin::controller::app {
@@ -15,6 +16,7 @@ namespace darwin::controller::app {
 struct WalkConfig {
   PatternGeneratorParams generator;
   protocols::ImuConvention imu;
+  FsrLayout fsr;  // FSR cell positions (UNCONFIRMED on hardware), for the measured ZMP
   std::uint8_t leg_p_gain = 64, leg_i_gain = 0, leg_d_gain = 0;
   // Per-joint leg P gains (IK joint order hip yaw, hip roll, hip pitch, knee, ankle pitch, ankle
   // roll; both legs); 0 = use leg_p_gain. Set by gains.leg_p as a list.

@@ -232,6 +232,31 @@ TEST(ClosedLoop, VanishingRobotEndsTheRunWithOneLineAndAWholeLog) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(ClosedLoop, FsrFeetGiveTheMeasuredZmp) {
+  const auto run = run_walk({"--walk", "0.1,0,0@8"}, {"--fsr"});
+  ASSERT_EQ(run.exit_code, 0) << run.walk_stderr;
+  EXPECT_NE(run.walk_stdout.find("FSR estimate"), std::string::npos) << run.walk_stdout;
+  // The controller's measured ZMP (FSR cells placed with the planned feet) against the simulator's
+  // true centre of pressure, over the walk.
+  const auto &tr = run.controller.col("t_run"), &mx = run.controller.col("zmp_meas_x"), &my = run.controller.col("zmp_meas_y");
+  const auto &phase = run.controller.col("phase");
+  const auto &tt = run.truth.col("t"), &px = run.truth.col("cop_x"), &py = run.truth.col("cop_y");
+  const auto &fl = run.truth.col("force_l"), &fr = run.truth.col("force_r");
+  double sum = 0;
+  long n = 0;
+  for (std::size_t k = 0; k < tr.size(); ++k) {
+    if (phase[k] == 0) continue;
+    const std::size_t i = std::min<std::size_t>(std::lower_bound(tt.begin(), tt.end(), tr[k] + 0.01 - 1e-6) - tt.begin(), tt.size() - 1);
+    if (fl[i] + fr[i] < 1.0) continue;
+    sum += std::pow(mx[k] - px[i], 2) + std::pow(my[k] - py[i], 2);
+    ++n;
+  }
+  ASSERT_GT(n, 500);
+  const double rms = std::sqrt(sum / static_cast<double>(n));
+  std::printf("[closed loop] FSR measured ZMP vs true CoP: RMS %.1f mm over %ld periods\n", 1000 * rms, n);
+  EXPECT_LT(rms, 0.02);
+}
+
 // ---- bad input: one clear line, non-zero exit, and not a single motion command on the bus --------
 
 namespace {
