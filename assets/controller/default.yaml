@@ -47,7 +47,7 @@ compliance:
   stall_torque: 2.5     # N m at the supply voltage (MX-28 data sheet, 12 V)
   total_mass: 2.925     # kg
   leg_mass: [0.194, 0.119, 0.070, 0.246]  # kg per leg: hip links, thigh, shank, ankle + foot
-  max_offset_deg: 11.5  # clamp per joint
+  max_offset_deg: 11.459  # clamp per joint (0.2 rad)
 
 # IMU balance feedback: joint offset = angle_gain * (tilt - planned tilt) + rate_gain * trunk rate, per
 # joint as [angle_gain, rate_gain] (rad/rad, rad/(rad/s)); roll feeds hip/ankle roll, pitch feeds hip
@@ -78,7 +78,7 @@ startup:
   settle_time: 0.5      # hold before walking (s)
 
 safety:
-  fall_tilt_deg: 40.0
+  fall_tilt_deg: 40.107   # 0.7 rad
   stop_timeout: 5.0     # finishing the step and standing may take this long (s)
   tilt_filter_time_constant: 0.5
   max_consecutive_bus_failures: 20

@@ -28,3 +28,7 @@ if(TARGET darwin_controller_io)
   add_executable(bench_controller_tick bench_controller_tick.cpp)
   target_link_libraries(bench_controller_tick PRIVATE darwin_controller_core darwin_controller_io benchmark::benchmark)
 endif()
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt AND TARGET darwin-walk)
+  add_subdirectory(app)
+endif()

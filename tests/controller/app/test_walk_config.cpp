@@ -1,0 +1,123 @@
+// darwin-walk's configuration: assets/controller/default.yaml must say what the code does without a
+// --config (it is the documentation of every key), and bad files must be refused with the key named.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "walk_config.hpp"
+
+namespace {
+
+using darwin::controller::app::WalkConfig;
+
+// Every tunable number of a WalkConfig, flattened, so two configurations compare field by field.
+std::vector<std::pair<std::string, double>> flatten(const WalkConfig& c) {
+  std::vector<std::pair<std::string, double>> v;
+  auto add = [&](const std::string& k, double x) { v.emplace_back(k, x); };
+  const auto& g = c.generator;
+  add("period", g.preview.model.period);
+  add("com_height", g.preview.model.com_height);
+  add("preview.horizon", g.preview.horizon);
+  add("preview.q", g.preview.q_error);
+  add("preview.r", g.preview.r_input);
+  add("step.single_support", g.planner.timing.single_support);
+  add("step.double_support", g.planner.timing.double_support);
+  add("step.height", g.swing.lift_height);
+  add("step.swing_alpha", g.swing.alpha);
+  add("step.half_separation", g.planner.half_separation);
+  add("step.initial_shift", g.planner.initial_shift_duration);
+  add("step.final_shift", g.planner.final_shift_duration);
+  add("step.max_forward", g.planner.limits.max_forward);
+  add("step.max_backward", g.planner.limits.max_backward);
+  add("step.max_lateral", g.planner.limits.max_lateral);
+  add("step.max_turn", g.planner.limits.max_turn);
+  add("zmp.delta", g.zmp.inward_shift);
+  add("zmp.transition", static_cast<double>(g.zmp.transition));
+  for (int i = 0; i < 3; ++i) add("body.com_offset." + std::to_string(i), g.com_offset[i]);
+  add("body.torso_pitch", g.torso_pitch);
+  add("body.reach_margin", g.reach_margin);
+  for (int j = 0; j < 6; ++j) add("gains.leg_p." + std::to_string(j), c.leg_p(j));
+  add("gains.leg_i", c.leg_i_gain);
+  add("gains.leg_d", c.leg_d_gain);
+  add("gains.arm_p", c.arm_p_gain);
+  add("gains.head_p", c.head_p_gain);
+  add("compliance.gain", c.compliance.gain);
+  add("compliance.total_mass", c.compliance.total_mass);
+  for (int i = 0; i < 4; ++i) add("compliance.leg_mass." + std::to_string(i), c.compliance.leg_mass[i]);
+  add("compliance.max_offset", c.compliance.max_offset);
+  add("compliance.stall_torque", c.stall_torque);
+  const auto& b = c.balance;
+  for (const auto& [name, gains] : {std::pair{"hip_roll", b.hip_roll}, {"ankle_roll", b.ankle_roll}, {"hip_pitch", b.hip_pitch},
+                                    {"knee", b.knee}, {"ankle_pitch", b.ankle_pitch}, {"swing_hip_roll", b.swing_hip_roll}}) {
+    add(std::string("balance.") + name + ".angle", gains.angle);
+    add(std::string("balance.") + name + ".rate", gains.rate);
+  }
+  add("balance.max_offset", b.max_offset);
+  add("balance.stance_only", b.stance_only);
+  for (int i = 0; i < 20; ++i) add("upper_body." + std::to_string(i + 1), c.upper_body_pose_rad[i]);
+  add("imu.gyro_dps_per_count", c.imu.gyro.dps_per_count);
+  add("imu.accel_z_sign", c.imu.accel_z_sign);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 2; ++j) {
+      add("fsr.left." + std::to_string(i) + "." + std::to_string(j), c.fsr.left_cells[i][j]);
+      add("fsr.right." + std::to_string(i) + "." + std::to_string(j), c.fsr.right_cells[i][j]);
+    }
+  add("fsr.min_total_newton", c.fsr.min_total_newton);
+  add("startup.move_time", c.startup_move_time);
+  add("startup.settle_time", c.startup_settle_time);
+  add("safety.fall_tilt", c.fall_tilt_rad);
+  add("safety.stop_timeout", c.stop_timeout);
+  add("safety.tilt_filter_time_constant", c.tilt_filter_time_constant);
+  add("safety.max_consecutive_bus_failures", c.max_consecutive_bus_failures);
+  return v;
+}
+
+std::string temp_file(const std::string& text) {
+  const std::string path = ::testing::TempDir() + "walk_config_test.yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+}  // namespace
+
+TEST(WalkConfig, DefaultYamlIsWhatTheCodeDoes) {
+  const WalkConfig code;
+  WalkConfig file;
+  ASSERT_EQ(darwin::controller::app::load_walk_config(DARWIN_DEFAULT_WALK_CONFIG, file), "");
+  const auto a = flatten(code), b = flatten(file);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    // Degrees in the file are rounded to 0.01 deg (1.7e-4 rad): relative 1e-3 or absolute 2e-4.
+    const double tol = std::max(2e-4, 1e-3 * std::abs(a[i].second));
+    EXPECT_NEAR(b[i].second, a[i].second, tol) << a[i].first << ": default.yaml and the code disagree";
+  }
+}
+
+TEST(WalkConfig, ComparisonNoticesADifferentValue) {
+  WalkConfig changed;
+  ASSERT_EQ(darwin::controller::app::load_walk_config(temp_file("step: {single_support: 0.3}\n"), changed), "");
+  const auto a = flatten(WalkConfig{}), b = flatten(changed);
+  int differences = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) differences += std::abs(a[i].second - b[i].second) > 1e-9;
+  EXPECT_EQ(differences, 1);
+}
+
+TEST(WalkConfig, BadFilesNameTheKeyAndLine) {
+  WalkConfig c;
+  auto err = darwin::controller::app::load_walk_config(temp_file("step:\n  single_suport: 0.3\n"), c);
+  EXPECT_NE(err.find("unknown key 'step.single_suport'"), std::string::npos) << err;
+  EXPECT_NE(err.find("line 2"), std::string::npos) << err;
+  err = darwin::controller::app::load_walk_config(temp_file("com_height: tall\n"), c);
+  EXPECT_NE(err.find("com_height: expected a number"), std::string::npos) << err;
+  err = darwin::controller::app::load_walk_config(temp_file("gains: {leg_p: 300}\n"), c);
+  EXPECT_NE(err.find("gains.leg_p"), std::string::npos) << err;
+  err = darwin::controller::app::load_walk_config(temp_file("fsr: {cells_left_m: [[0, 0]]}\n"), c);
+  EXPECT_NE(err.find("four [x, y]"), std::string::npos) << err;
+  err = darwin::controller::app::load_walk_config(temp_file("step: [1, 2\n"), c);
+  EXPECT_NE(err.find("YAML syntax error"), std::string::npos) << err;
+  err = darwin::controller::app::load_walk_config("/nonexistent/walk.yaml", c);
+  EXPECT_NE(err.find("cannot read config file"), std::string::npos) << err;
+}
