@@ -104,31 +104,33 @@ Progress progress(const Table& truth) {
   return {std::cos(y0) * dx + std::sin(y0) * dy, -std::sin(y0) * dx + std::cos(y0) * dy, turned};
 }
 
-// Measured centre of pressure (ground truth) against the controller's ZMP reference, RMS in metres.
+// RMS distance (m) between the true centre of pressure (ground truth) and a point the controller
+// logged (columns x_col, y_col), over the walking periods with ground contact; `samples` gets the count.
 // The frames coincide by construction: darwin-sim's origin is midway between the soles at t = 0 with x
 // along the initial heading, darwin-walk's walk frame starts midway between the feet, x forward (the
 // 1 mm between ankle axis and sole centre is below anything measured here).
-double cop_vs_zmp_reference_rms(const WalkRun& run) {
-  const auto &tr = run.controller.col("t_run"), &zx = run.controller.col("zmp_ref_x"), &zy = run.controller.col("zmp_ref_y");
+double rms_from_true_cop(const WalkRun& run, const std::string& x_col, const std::string& y_col, long* samples = nullptr) {
+  const auto &tr = run.controller.col("t_run"), &cx = run.controller.col(x_col), &cy = run.controller.col(y_col);
   const auto& phase = run.controller.col("phase");
   const auto &tt = run.truth.col("t"), &px = run.truth.col("cop_x"), &py = run.truth.col("cop_y");
   const auto &fl = run.truth.col("force_l"), &fr = run.truth.col("force_r");
-  auto truth_row = [&](double t) {
-    std::size_t i = std::lower_bound(tt.begin(), tt.end(), t - 1e-6) - tt.begin();
-    return std::min(i, tt.size() - 1);
-  };
-  if (tr.empty()) return NAN;
+  if (tr.empty() || tt.empty()) return NAN;
   double sum = 0;
   long n = 0;
   for (std::size_t k = 0; k < tr.size(); ++k) {
     if (phase[k] == 0) continue;  // standing
-    const std::size_t i = truth_row(tr[k] + 0.01);
+    // The ground-truth row written after this period's BULK_READ.
+    const auto at = std::lower_bound(tt.begin(), tt.end(), tr[k] + 0.01 - 1e-6) - tt.begin();
+    const std::size_t i = std::min<std::size_t>(static_cast<std::size_t>(at), tt.size() - 1);
     if (std::isnan(px[i]) || fl[i] + fr[i] < 1.0) continue;  // no CoP without ground contact
-    sum += std::pow(px[i] - zx[k], 2) + std::pow(py[i] - zy[k], 2);
+    sum += std::pow(px[i] - cx[k], 2) + std::pow(py[i] - cy[k], 2);
     ++n;
   }
+  if (samples) *samples = n;
   return n ? std::sqrt(sum / static_cast<double>(n)) : NAN;
 }
+
+double cop_vs_zmp_reference_rms(const WalkRun& run) { return rms_from_true_cop(run, "zmp_ref_x", "zmp_ref_y"); }
 
 void report(const char* name, const WalkRun& run) {
   const auto p = progress(run.truth);
@@ -238,21 +240,9 @@ TEST(ClosedLoop, FsrFeetGiveTheMeasuredZmp) {
   EXPECT_NE(run.walk_stdout.find("FSR estimate"), std::string::npos) << run.walk_stdout;
   // The controller's measured ZMP (FSR cells placed with the planned feet) against the simulator's
   // true centre of pressure, over the walk.
-  const auto &tr = run.controller.col("t_run"), &mx = run.controller.col("zmp_meas_x"), &my = run.controller.col("zmp_meas_y");
-  const auto &phase = run.controller.col("phase");
-  const auto &tt = run.truth.col("t"), &px = run.truth.col("cop_x"), &py = run.truth.col("cop_y");
-  const auto &fl = run.truth.col("force_l"), &fr = run.truth.col("force_r");
-  double sum = 0;
   long n = 0;
-  for (std::size_t k = 0; k < tr.size(); ++k) {
-    if (phase[k] == 0) continue;
-    const std::size_t i = std::min<std::size_t>(std::lower_bound(tt.begin(), tt.end(), tr[k] + 0.01 - 1e-6) - tt.begin(), tt.size() - 1);
-    if (fl[i] + fr[i] < 1.0) continue;
-    sum += std::pow(mx[k] - px[i], 2) + std::pow(my[k] - py[i], 2);
-    ++n;
-  }
+  const double rms = rms_from_true_cop(run, "zmp_meas_x", "zmp_meas_y", &n);
   ASSERT_GT(n, 500);
-  const double rms = std::sqrt(sum / static_cast<double>(n));
   std::printf("[closed loop] FSR measured ZMP vs true CoP: RMS %.1f mm over %ld periods\n", 1000 * rms, n);
   EXPECT_LT(rms, 0.02);
 }
