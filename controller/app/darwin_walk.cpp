@@ -285,6 +285,8 @@ int main(int argc, char** argv) {
   std::array<double, io::kJoints> pose = stand_pose;
   int last_step_index = 0;
   double walked = 0;  // controller time from the first walking tick to the last one sent
+  std::vector<double> row;  // one log row, reused: no allocation per tick once warm
+  row.reserve(columns.size());
   for (long k = 0;; ++k) {
     const double t = static_cast<double>(k) * T;
     walked = t + T;
@@ -341,11 +343,11 @@ int main(int argc, char** argv) {
       ++steps_seen;
     }
     if (run_log.is_open()) {
-      std::vector<double> row{t, out.zmp_reference.x(), out.zmp_reference.y(), out.com.x(), out.com.y(),
-                              zmp_meas_x, zmp_meas_y, in.u_s.x(), in.u_s.y(), static_cast<double>(out.phase),
-                              command.vx, command.vy, command.yaw_rate, trunk.roll(), trunk.pitch(),
-                              state.imu_valid ? 1.0 : 0.0, static_cast<double>(state.devices_answered),
-                              static_cast<double>(move_ticks + settle_ticks + k) * T};
+      row.assign({t, out.zmp_reference.x(), out.zmp_reference.y(), out.com.x(), out.com.y(),
+                  zmp_meas_x, zmp_meas_y, in.u_s.x(), in.u_s.y(), static_cast<double>(out.phase),
+                  command.vx, command.vy, command.yaw_rate, trunk.roll(), trunk.pitch(),
+                  state.imu_valid ? 1.0 : 0.0, static_cast<double>(state.devices_answered),
+                  static_cast<double>(move_ticks + settle_ticks + k) * T});
       row.insert(row.end(), pose.begin(), pose.end());
       row.insert(row.end(), out.servo_angles.begin(), out.servo_angles.end());
       row.insert(row.end(), state.load_fraction.begin() + 6, state.load_fraction.begin() + 18);
