@@ -57,9 +57,8 @@ int run(const SimOptions& opt) {
     if (opt.ode_step_s > 0) cfg.step_s = opt.ode_step_s;
     if (opt.ode_sor > 0) cfg.quickstep_sor = opt.ode_sor;
     if (opt.ode_contact_cfm > 0) cfg.contact.soft_cfm = opt.ode_contact_cfm;
-    if (opt.ode_armature == "none") cfg.servo.armature_mode = ode::ArmatureMode::None;
-    if (opt.ode_armature == "child") cfg.servo.armature_mode = ode::ArmatureMode::ChildInertia;
-    if (opt.ode_armature == "joint-row") cfg.servo.armature_mode = ode::ArmatureMode::JointRow;
+    if (opt.ode_solver == "quickstep") cfg.solver = ode::OdeSolver::QuickStep;
+    if (opt.ode_solver == "dantzig") cfg.solver = ode::OdeSolver::Dantzig;
     std::string err;
     auto p = ode::make_ode_plant(cfg, &err);
     if (!p) {
@@ -162,6 +161,11 @@ int run(const SimOptions& opt) {
     Server server(io, *bus, fd, pty.get(), opt, on_step);
     code = server.run();
   }
+#ifdef DARWIN_SIM_HAVE_ODE
+  if (ode_plant && ode_plant->step_count() > 0)
+    std::cerr << "darwin-sim: physics: " << ode_plant->step_count() << " steps, "
+              << 1e6 * ode_plant->physics_wall_s() / static_cast<double>(ode_plant->step_count()) << " us per step\n";
+#endif
   if (pty) pty->remove_link();
   if (opt.pty_path.empty()) ::close(fd);
   return code;

@@ -144,10 +144,9 @@ std::optional<SimOptions> parse_options(int argc, char** argv) {
       ->check(CLI::Range(0.1, 2.0))->type_name("W")->group("ODE plant");
   app.add_option("--ode-contact-cfm", o.ode_contact_cfm, "ODE plant: ground contact softness CFM (default 1e-4)")
       ->check(CLI::Range(1e-9, 1.0))->type_name("CFM")->group("ODE plant");
-  app.add_option("--ode-armature", o.ode_armature, "ODE plant: where the MX-28 reflected rotor inertia goes: child (default,\n"
-                                                    "added to the child link; cheap, over-counts when the link turns in the world),\n"
-                                                    "joint-row (exact, needs ~100+ --ode-iterations) or none")
-      ->check(CLI::IsMember({"none", "child", "joint-row"}))->type_name("MODE")->group("ODE plant");
+  app.add_option("--ode-solver", o.ode_solver, "ODE plant: quickstep (default; iterative, --ode-iterations) or dantzig\n"
+                                                "(dWorldStep, ODE's direct solver: the convergence reference, ~2x slower)")
+      ->check(CLI::IsMember({"quickstep", "dantzig"}))->type_name("SOLVER")->group("ODE plant");
   app.add_option("--ode-threads", o.ode_threads, "ODE plant: QuickStep threads (default 1). More is SLOWER on this robot\n"
                                                   "(one island, thread hand-offs every iteration) and NOT repeatable\n"
                                                   "(row order depends on thread timing): refused with --clock lockstep")

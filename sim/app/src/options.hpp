@@ -41,7 +41,7 @@ struct SimOptions {
   double ode_step_s = 0;           // 0 = the plant's default
   double ode_sor = 0;              // 0 = the plant's default
   double ode_contact_cfm = 0;      // 0 = the plant's default
-  std::string ode_armature;        // "" = the plant's default; none | child | joint-row
+  std::string ode_solver;          // "" = the plant's default; quickstep | dantzig
   int ode_threads = 0;             // 0 = the plant's default (1); > 1 not with --clock lockstep
 
   bool verbose = false;

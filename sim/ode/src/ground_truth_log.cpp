@@ -16,6 +16,7 @@ std::unique_ptr<GroundTruthLog> GroundTruthLog::open(const std::string& path, co
              "cop_lx,cop_ly,cop_rx,cop_ry,fallen",
              f);
   for (const auto& s : model.servos) std::fprintf(f, ",q_%s", s.name.empty() ? s.joint.c_str() : s.name.c_str());
+  for (const auto& s : model.servos) std::fprintf(f, ",tau_%s", s.name.empty() ? s.joint.c_str() : s.name.c_str());
   std::fputs(",event\n", f);
   std::fflush(f);
   return std::unique_ptr<GroundTruthLog>(new GroundTruthLog(f));
@@ -37,6 +38,7 @@ bool GroundTruthLog::write(const OdePlant& plant) {
                g.foot_cop_valid[R] ? g.foot_cop[R].x() : nan, g.foot_cop_valid[R] ? g.foot_cop[R].y() : nan,
                g.fallen ? 1 : 0);
   for (double q : g.joint_angles) std::fprintf(file_, ",%.6f", q);
+  for (double t : g.joint_torques) std::fprintf(file_, ",%.5f", t);
   std::string ev;
   const auto& events = plant.events();
   for (; events_written_ < events.size(); ++events_written_) {

@@ -3,6 +3,7 @@
 #include <ode/ode.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <cmath>
 #include <mutex>
@@ -63,6 +64,10 @@ std::string check_config(const OdePlantConfig& c) {
   if (!(s.gear_efficiency > 0.0 && s.gear_efficiency <= 1.0)) return bad("servo.gear_efficiency", "must be in (0, 1]");
   if (!(s.max_duty > 0.0 && s.max_duty <= 1.0)) return bad("servo.max_duty", "must be in (0, 1]");
   if (!(s.armature >= 0.0)) return bad("servo.armature", "must be >= 0");
+  // The servo torque is explicit (mx28.hpp): its back-EMF damping is stable only on the armature.
+  if (s.armature_mode == ArmatureMode::None || !(s.back_emf_damping() * c.step_s < s.armature))
+    return bad("servo.armature", "must be on the joints (armature_mode ChildInertia) and > back-EMF damping * step_s "
+                                 "(the explicit servo drive is unstable without it)");
   if (!(s.coulomb_friction >= 0.0)) return bad("servo.coulomb_friction", "must be >= 0");
   if (!(s.viscous_friction >= 0.0)) return bad("servo.viscous_friction", "must be >= 0");
   if (!(s.backlash_rad >= 0.0 && s.backlash_rad < 0.2)) return bad("servo.backlash_rad", "must be in [0, 0.2) rad");
@@ -106,8 +111,9 @@ struct OdePlant::Impl {
   std::vector<dBodyID> bodies;
   std::vector<dJointID> hinges, amotors;
   std::vector<int> joint_servo;  // servo index per joint, -1 = passive
-  // Hinge angles and rates of the current state, read once after each step (the servos' finish()
-  // and the next step's plan() see the same state; ODE's atan2-based getHingeAngle is not cheap).
+  std::vector<Eigen::Vector3d> body_couple;  // servo couples of this step per body, world frame
+  // Hinge angles and rates of the current state, read once after each step (the servo drive of the
+  // next step and the sensors see the same state; ODE's atan2-based getHingeAngle is not cheap).
   std::vector<double> joint_q, joint_qd;
   bool joint_cache_valid = false;
   std::vector<dGeomID> geoms;
@@ -121,6 +127,7 @@ struct OdePlant::Impl {
 
   std::int64_t steps = 0;
   double target_time = 0.0;
+  double physics_wall_s = 0.0;  // inside advance()
   unsigned long ode_seed = 0;
 
   struct Contact {
@@ -208,6 +215,7 @@ struct OdePlant::Impl {
     const auto zero = model.forward_kinematics(Eigen::Isometry3d::Identity(), {});
     const size_t n = model.links.size();
     bodies.resize(n);
+    body_couple.assign(n, Eigen::Vector3d::Zero());
     const bool bits_ok = n < 63;
     for (size_t i = 0; i < n; ++i) {
       const auto& l = model.links[i];
@@ -460,16 +468,41 @@ struct OdePlant::Impl {
       const int s = joint_servo[j];
       if (s < 0) continue;
       const double sign = model.servos[s].sign;
-      const double rate = joint_qd[j];
-      const MotorRow row = servos[s].plan(commands[s], power, V, model.servo_from_joint(s, angle), rate * sign, h);
-      if (row.active) {
-        dJointSetHingeParam(hinges[j], dParamVel, sign * row.target_velocity);
-        dJointSetHingeParam(hinges[j], dParamCFM, row.cfm);
-        dJointSetHingeParam(hinges[j], dParamFMax, row.fmax);
-      } else {
-        dJointSetHingeParam(hinges[j], dParamFMax, 0.0);
-      }
+      // Force-based servo (mx28.hpp): no solver row, one explicit torque about the hinge axis.
+      const double tau = servos[s].drive(commands[s], power, V, model.servo_from_joint(s, angle), joint_qd[j] * sign, h);
+      add_joint_couple(j, sign * tau);
     }
+    for (size_t i = 0; i < bodies.size(); ++i) {
+      const Eigen::Vector3d& c = body_couple[i];
+      if (c.x() != 0.0 || c.y() != 0.0 || c.z() != 0.0) dBodyAddTorque(bodies[i], c.x(), c.y(), c.z());
+      body_couple[i].setZero();
+    }
+  }
+
+  // A joint torque t about hinge j acts as +t*a on the child and -t*a on the parent. The parent's
+  // reaction is routed up the tree: the part along the parent's own joint axis stays on it, the rest
+  // moves to the grandparent, and so on to the trunk. This is exact: a couple perpendicular to a
+  // hinge axis produces the same generalised forces on whichever of the hinge's two bodies it acts
+  // (omega_child = omega_parent + qdot * a), so the motion is unchanged. It matters for the iterative
+  // solver: a reaction like the hip roll's on the 27 g hip-yaw link (whose inertia about the roll
+  // axis is ~1e-5 kg*m^2) would otherwise throw that link about and leave QuickStep to undo it;
+  // routed, every couple lands on a body that carries inertia about its axis (armature or the trunk).
+  void add_joint_couple(size_t j, double t) {
+    dVector3 ax;
+    dJointGetHingeAxis(hinges[j], ax);
+    const Eigen::Vector3d a(ax[0], ax[1], ax[2]);
+    body_couple[model.joints[j].child_link] += t * a;
+    Eigen::Vector3d c = -t * a;
+    int link = model.joints[j].parent_link;
+    for (int pj = model.links[link].parent_joint; pj >= 0; pj = model.links[link].parent_joint) {
+      dJointGetHingeAxis(hinges[pj], ax);
+      const Eigen::Vector3d ap(ax[0], ax[1], ax[2]);
+      const Eigen::Vector3d along = c.dot(ap) * ap;
+      body_couple[link] += along;
+      c -= along;
+      link = model.joints[pj].parent_link;
+    }
+    body_couple[link] += c;  // the root takes what no hinge lets through
   }
 
   void read_contacts() {
@@ -582,16 +615,12 @@ struct OdePlant::Impl {
     // QuickStep shuffles its rows with ODE's one global generator: keep a private seed per plant so
     // that a run depends on its own config and seed only, not on other plants in the process.
     dRandSetSeed(ode_seed);
-    dWorldQuickStep(world, h);
+    if (cfg.solver == OdeSolver::Dantzig) dWorldStep(world, h);
+    else dWorldQuickStep(world, h);
     ode_seed = dRandGetSeed();
     ++steps;
     read_joints();
     read_contacts();
-    for (size_t j = 0; j < hinges.size(); ++j) {
-      const int s = joint_servo[j];
-      if (s < 0) continue;
-      servos[s].finish(cfg.supply_voltage_v, model.servo_from_joint(s, joint_q[j]), joint_qd[j] * model.servos[s].sign);
-    }
     update_imu();
     detect_fall();
   }
@@ -747,7 +776,9 @@ void OdePlant::advance(double dt_s) {
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) return;
   ensure_ode_initialised();
   impl_->target_time += dt_s;
+  const auto t0 = std::chrono::steady_clock::now();
   while (impl_->time() + 0.5 * impl_->h <= impl_->target_time) impl_->step();
+  impl_->physics_wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 double OdePlant::time_s() const { return impl_->time(); }
@@ -791,6 +822,7 @@ double OdePlant::joint_rate(int j) const {
 }
 Eigen::Isometry3d OdePlant::link_pose(int link) const { return impl_->link_pose(link); }
 double OdePlant::motor_torque(int s) const { return impl_->servos.at(s).motor_torque(); }
+double OdePlant::physics_wall_s() const { return impl_->physics_wall_s; }
 int OdePlant::ground_contact_count() const { return static_cast<int>(impl_->ground_contacts.size()); }
 int OdePlant::self_contact_count() const { return impl_->n_self; }
 
@@ -827,8 +859,10 @@ GroundTruth OdePlant::ground_truth() const {
   g.foot_cop = I.foot_cop;
   g.foot_force_n = I.foot_force;
   g.push_force = I.current_push;
-  for (int s = 0; s < kServoCount; ++s)
+  for (int s = 0; s < kServoCount; ++s) {
     g.joint_angles[s] = I.model.servo_from_joint(s, I.hinge_angle(I.model.servos[s].joint_index));
+    g.joint_torques[s] = I.servos[s].output_torque();
+  }
   g.fallen = I.fallen;
   return g;
 }

@@ -1,4 +1,4 @@
-// The MX-28 model alone (no ODE): register scaling, DC-motor numbers, and the motor row it hands ODE.
+// The MX-28 model alone (no ODE): register scaling, DC-motor numbers, and the torque it hands ODE.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -27,31 +27,23 @@ TEST(Mx28, RegisterGainScaling) {
   EXPECT_GT(Mx28Params::kd_duty_per_rad_per_s(8), 0.0);
 }
 
-namespace {
-// Torque the row applies if the joint ends the step at `w_next`: (vel - w_next)/cfm.
-double row_torque(const MotorRow& r, double w_next) { return (r.target_velocity - w_next) / r.cfm; }
-}  // namespace
-
-TEST(Mx28, SaturatedRowIsStallMinusBackEmf) {
+TEST(Mx28, SaturatedTorqueIsStallMinusBackEmf) {
   Mx28Params p;
-  p.armature_mode = ArmatureMode::None;
   p.coulomb_friction = 0.0;
   Mx28Servo s(p);
   s.reset(0.0);
   ServoCommand c;
   c.torque_enabled = true;
   c.goal_position_rad = 1.0;
-  const MotorRow r = s.plan(c, true, 12.0, 0.0, 0.0, 0.001);
-  ASSERT_TRUE(r.active);
+  EXPECT_NEAR(s.drive(c, true, 12.0, 0.0, 0.0, 0.001), 2.5, 0.01);  // stalled
   EXPECT_NEAR(s.duty(), 1.0, 1e-12);
-  EXPECT_NEAR(row_torque(r, 0.0), 2.5, 0.01);                         // stalled
-  EXPECT_NEAR(row_torque(r, p.no_load_speed(12.0)), 0.0, 1e-9);       // at no-load speed
-  EXPECT_NEAR(1.0 / r.cfm, p.back_emf_damping(), 1e-9);               // implicit damping = b
+  EXPECT_NEAR(s.drive(c, true, 12.0, 0.0, p.no_load_speed(12.0), 0.001), 0.0, 1e-9);  // at no-load speed
+  EXPECT_NEAR(s.drive(c, true, 12.0, 0.0, 1.0, 0.001), 2.5 - p.back_emf_damping(), 0.01);  // back-EMF b = 0.43
+  EXPECT_DOUBLE_EQ(s.motor_torque(), s.output_torque());  // no losses configured
 }
 
-TEST(Mx28, UnsaturatedRowIsPStiffnessPlusImplicitDamping) {
+TEST(Mx28, UnsaturatedTorqueIsPStiffnessMinusDamping) {
   Mx28Params p;
-  p.armature_mode = ArmatureMode::None;
   p.coulomb_friction = 0.0;
   p.quantize_feedback = false;
   Mx28Servo s(p);
@@ -60,16 +52,15 @@ TEST(Mx28, UnsaturatedRowIsPStiffnessPlusImplicitDamping) {
   c.torque_enabled = true;
   c.goal_position_rad = 0.05;
   c.d_gain = 8;
-  const MotorRow r = s.plan(c, true, 12.0, 0.0, 0.0, 0.001);
-  const double kp = 2.5 * 32 / (2 * M_PI);
-  EXPECT_NEAR(row_torque(r, 0.0), kp * 0.05, 1e-3);
-  const double c_expected = p.back_emf_damping() + p.stall_torque(12.0) * Mx28Params::kd_duty_per_rad_per_s(8);
-  EXPECT_NEAR(1.0 / r.cfm, c_expected, 1e-6);
+  const double kp = p.stall_torque(12.0) * 32 / (2 * M_PI);  // 12.7 N*m/rad at P = 32
+  EXPECT_NEAR(kp, 12.7, 0.05);
+  EXPECT_NEAR(s.drive(c, true, 12.0, 0.0, 0.0, 0.001), kp * 0.05, 1e-9);
+  const double damping = p.back_emf_damping() + p.stall_torque(12.0) * Mx28Params::kd_duty_per_rad_per_s(8);
+  EXPECT_NEAR(s.drive(c, true, 12.0, 0.0, 0.1, 0.001), kp * 0.05 - damping * 0.1, 1e-6);
 }
 
 TEST(Mx28, TorqueLimitAndPowerOff) {
   Mx28Params p;
-  p.armature_mode = ArmatureMode::None;
   p.coulomb_friction = 0.0;
   Mx28Servo s(p);
   s.reset(0.0);
@@ -77,34 +68,34 @@ TEST(Mx28, TorqueLimitAndPowerOff) {
   c.torque_enabled = true;
   c.goal_position_rad = 1.0;
   c.torque_limit_fraction = 0.25;
-  MotorRow r = s.plan(c, true, 12.0, 0.0, 0.0, 0.001);
-  EXPECT_NEAR(row_torque(r, 0.0), 0.625, 0.01);
-  // unpowered: no drive at all (coast), only friction if any
-  r = s.plan(c, false, 12.0, 0.0, 0.0, 0.001);
-  EXPECT_FALSE(r.active);
+  EXPECT_NEAR(s.drive(c, true, 12.0, 0.0, 0.0, 0.001), 0.625, 0.01);
+  // unpowered: the H-bridge coasts, no drive and no back-EMF braking
+  EXPECT_DOUBLE_EQ(s.drive(c, false, 12.0, 0.0, 3.0, 0.001), 0.0);
+  // ... but the gear friction remains: Coulomb, smoothed over +-w_s
   p.coulomb_friction = 0.03;
   s.set_params(p);
-  r = s.plan(c, false, 12.0, 0.0, 0.0, 0.001);
-  ASSERT_TRUE(r.active);
-  EXPECT_DOUBLE_EQ(r.target_velocity, 0.0);
-  EXPECT_DOUBLE_EQ(r.fmax, 0.03);  // an exact Coulomb constraint
+  EXPECT_NEAR(s.drive(c, false, 12.0, 0.0, 3.0, 0.001), -0.03, 1e-12);
+  EXPECT_NEAR(s.drive(c, false, 12.0, 0.0, -0.5 * p.friction_smoothing_rad_s, 0.001), 0.015, 1e-12);
+  // configured as a short brake, the back-EMF brakes the limp joint
+  p.back_emf_when_limp = true;
+  s.set_params(p);
+  EXPECT_NEAR(s.drive(c, false, 12.0, 0.0, 3.0, 0.001), -0.03 - 3.0 * p.back_emf_damping(), 1e-9);
 }
 
-TEST(Mx28, JointRowArmatureResistsAcceleration) {
+TEST(Mx28, BacklashGapLeavesOnlyFriction) {
   Mx28Params p;
-  p.armature_mode = ArmatureMode::JointRow;
-  p.coulomb_friction = 0.0;
+  p.backlash_rad = 0.01;
   Mx28Servo s(p);
-  s.reset(0.0);
+  s.reset(0.0);  // gear centred in the play
   ServoCommand c;
   c.torque_enabled = true;
-  c.goal_position_rad = 1.0;
-  const double h = 0.001;
-  const MotorRow r = s.plan(c, true, 12.0, 0.0, 2.0, h);
-  // staying at 2 rad/s: only the electrical torque; changing the speed by dw costs J*dw/h more
-  const double tau_same = row_torque(r, 2.0);
-  EXPECT_NEAR(tau_same, p.stall_torque(12.0) - p.back_emf_damping() * 2.0, 1e-6);
-  EXPECT_NEAR(row_torque(r, 2.1) - tau_same, -(p.back_emf_damping() + p.armature / h) * 0.1, 1e-6);
+  c.goal_position_rad = 0.5;
+  // The gear has to cross half the play before the teeth touch: meanwhile only bearing friction.
+  EXPECT_FALSE(s.drive(c, true, 12.0, 0.0, 0.0, 0.001) > 0.0);
+  EXPECT_FALSE(s.engaged());
+  for (int i = 0; i < 10 && !s.engaged(); ++i) s.drive(c, true, 12.0, 0.0, 0.0, 0.001);
+  EXPECT_TRUE(s.engaged());
+  EXPECT_NEAR(s.drive(c, true, 12.0, 0.0, 0.0, 0.001), 2.5, 0.01);
 }
 
 TEST(Mx28, MovingSpeedRampsTheSetPoint) {
@@ -115,7 +106,7 @@ TEST(Mx28, MovingSpeedRampsTheSetPoint) {
   c.torque_enabled = true;
   c.goal_position_rad = 1.0;
   c.moving_speed_rad_s = 2.0;
-  for (int i = 0; i < 100; ++i) s.plan(c, true, 12.0, 0.0, 0.0, 0.001);
+  for (int i = 0; i < 100; ++i) s.drive(c, true, 12.0, 0.0, 0.0, 0.001);
   EXPECT_NEAR(s.setpoint(), 0.2, 1e-9);
 }
 

@@ -333,8 +333,9 @@ TEST(Plant, GroundTruthLogWritesOneFlushedRowPerCall) {
   EXPECT_EQ(header.rfind("t,base_x,base_y,base_z,roll,pitch,yaw,com_x,com_y,com_z,cop_x,cop_y,force_l,force_r,push_fx,push_fy,push_fz", 0), 0u);
   EXPECT_NE(header.find("q_R_SHOULDER_PITCH"), std::string::npos);
   EXPECT_NE(header.find("q_HEAD_TILT"), std::string::npos);
+  EXPECT_NE(header.find("tau_R_KNEE"), std::string::npos);
   const auto columns = std::count(header.begin(), header.end(), ',') + 1;
-  EXPECT_EQ(columns, 22 + kServoCount + 1);
+  EXPECT_EQ(columns, 22 + 2 * kServoCount + 1);  // + joint angles and servo torques
   int rows = 0;
   bool push_logged = false;
   while (std::getline(in, line)) {

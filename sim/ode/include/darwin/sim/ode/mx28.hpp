@@ -1,6 +1,6 @@
 #pragma once
 // MX-28 actuator model: the servo's position loop acting on motor TORQUE (through PWM duty), a DC
-// motor behind a 193:1 gear, and how that is handed to ODE without the instability of explicit damping.
+// motor behind a 193:1 gear, and the torque it hands ODE every physics step.
 //
 // Firmware loop (MX-28 protocol-1 firmware as on the DARwIn-OP, e-manual control table):
 //   Kp = P/8, Ki = I*1000/2048, Kd = D*4/1000 in firmware units, error e in encoder counts,
@@ -19,24 +19,22 @@
 //   no-load speed V/(N*kt) = 5.81 rad/s = 55.5 rpm at 12 V (data sheet 55 rpm),
 //   back-EMF damping b = eta*N^2*kt^2/R = 0.43 N*m*s/rad.
 //
-// Stability (simulation-notes.md): an explicit damper of 0.43 N*m*s/rad on a 1e-4 kg*m^2 foot at 1 ms
-// steps is unstable (b*h/I = 4.3 > 2). The model therefore never applies damping explicitly: the
-// whole motor torque, including the reflected rotor inertia J (armature, 3.2e-3 kg*m^2, §9) is written
-// as ONE soft velocity constraint on the hinge (ODE joint motor: dParamVel, dParamFMax, dParamCFM):
-//   tau = c*(v* - w_next) + (J/h)*(w_now - w_next) = C*(v' - w_next),   C = c + J/h,
-//   v' = (c*v* + (J/h)*w_now)/C,  CFM = 1/C  (ODE enforces J_row*v = vel - CFM*lambda implicitly).
-// In the unsaturated region c = b + tau_s*Kd' and c*v* = tau_s*(Kp'*e + Ki'*I); when the duty
-// saturates c = b and c*v* = tau_s*u_max. The P/I part is explicit (its stiffness is far inside the
-// explicit limit: k*h^2/I = 0.13 for P = 32 on the foot), damping and armature are implicit, so the
-// servo is unconditionally stable with respect to b and J. The armature acts between parent and child
-// (like the real rotor, whose spin is relative), not added to the child's rigid-body inertia, so a
-// falling robot does not carry 20 rotors' worth of fake inertia.
-// Coulomb friction f: while the motor row is soft (servo on) it is added to the row explicitly as
-// f*clamp(w/w_s, -1, 1), w_s = 0.02 rad/s; its slope f/w_s = 1.5 N*m*s/rad is explicit-stable because
-// every servo-driven link carries at least the armature (h*1.5/3.2e-3 = 0.5 < 2). While the servo is
-// limp (coast) or the backlash gap is open, the row IS the friction: an exact bounded constraint
-// (vel 0, FMax = f). Joint stops use a separate one-axis angular motor that is only enabled near a
-// limit, so the hinge motor is never "powered at a stop" (ODE then applies FMax explicitly).
+// How it is handed to ODE: as a TORQUE (dJointAddHingeTorque), computed once per physics step from
+// the state at the start of the step, not as an ODE joint-motor constraint row. ODE's QuickStep
+// converges badly with velocity-based motors (its documentation, dWorldQuickStep); a force-based
+// servo adds no solver row, so the Gauss-Seidel sweep only has the hinges and contacts to resolve.
+// Explicit is stable here because every servo-driven joint carries the rotor armature J
+// (3.2e-3 kg*m^2, darwin-op-model §9) about its axis (ArmatureMode::ChildInertia):
+//   damping   b*h/J = 0.43 * 1e-3 / 3.2e-3 = 0.13            (explicit Euler limit 2)
+//   stiffness w*h = sqrt(k/J)*h, k = tau_s*P/(2pi) = 25.5 N*m/rad at P = 64: 0.09   (limit 2)
+//   friction  slope f/w_s = 1.5 N*m*s/rad: 1.5 * 1e-3 / 3.2e-3 = 0.47
+// Along a chain of parallel axes (hip pitch, knee, ankle pitch) the child-inertia armature of the
+// three links gives the joint-space inertia at least ~0.2*J (smallest eigenvalue of the chain's
+// ones-lower-triangular product), which still keeps b*h/I below 0.7. Without any armature
+// (ArmatureMode::None) the foot about its roll axis has I ~ 1e-4 kg*m^2 and b*h/I = 4.3: unstable,
+// so make_ode_plant refuses None together with the explicit drive.
+// Coulomb friction f*clamp(w/w_s, -1, 1), w_s = 0.02 rad/s, is part of the same explicit torque,
+// on or off (limp joints are armature-loaded too).
 #include <cstdint>
 
 #include "darwin/sim/plant.hpp"
@@ -45,11 +43,9 @@ namespace darwin::sim::ode {
 
 // Where the reflected rotor inertia goes (see the header comment and sim/ode/README.md).
 enum class ArmatureMode {
-  None,          // left out
-  ChildInertia,  // J * a a^T added to the child body's inertia tensor (default: cheap, converges at 20
-                 // QuickStep iterations; over-counts J when the whole link rotates in the world)
-  JointRow,      // exact joint-space armature inside the implicit motor row; QuickStep needs ~100+
-                 // iterations to converge with it (at 20 the robot sags and buzzes)
+  None,          // left out (only for rigid-body checks: the explicit servo drive is unstable without it)
+  ChildInertia,  // J * a a^T added to the child body's inertia tensor (default; over-counts J when the
+                 // whole link rotates in the world: sim/ode/README.md quantifies it)
 };
 
 struct Mx28Params {
@@ -80,14 +76,6 @@ struct Mx28Params {
   static double kd_duty_per_rad_per_s(std::uint8_t d) { return d * 4.0 / 1000.0 / 512.0 * 4096.0 / (2.0 * 3.14159265358979323846); }
 };
 
-// What one servo asks of the physics engine for the next step.
-struct MotorRow {
-  bool active = false;       // false: no motor constraint (limp with no armature, or backlash gap open)
-  double target_velocity = 0.0;  // dParamVel
-  double cfm = 0.0;              // dParamCFM = 1/C
-  double fmax = 0.0;             // dParamFMax (a loose cap; the torque law itself lives in vel/cfm)
-};
-
 // One servo's firmware + motor state. Pure arithmetic, no ODE, so it can be tested alone.
 class Mx28Servo {
  public:
@@ -99,13 +87,13 @@ class Mx28Servo {
   // Starts holding `angle` (set-point, backlash gear and integrator reset).
   void reset(double servo_angle_rad);
 
-  // Computes the motor row for the next step from the present output angle and rate.
-  MotorRow plan(const ServoCommand& cmd, bool powered, double volts, double angle, double rate, double h);
-  // After the step: the new rate gives the electrical torque (for Present Load) and moves the backlash gear.
-  void finish(double volts, double angle, double new_rate);
+  // The output torque (N*m, servo sign convention) to apply over the next physics step of length h,
+  // from the present output angle and rate: firmware loop, motor, back-EMF, friction, backlash.
+  double drive(const ServoCommand& cmd, bool powered, double volts, double angle, double rate, double h);
 
   double duty() const { return duty_; }
-  double motor_torque() const { return motor_torque_; }  // tau_s*u - b*w (electrical, before armature), N*m
+  double motor_torque() const { return motor_torque_; }  // tau_s*u - b*w (electrical), N*m: Present Load
+  double output_torque() const { return output_torque_; }  // what drive() applied: electrical - losses
   double setpoint() const { return setpoint_; }
   double quantize(double angle) const;
   bool engaged() const { return engaged_; }
@@ -118,7 +106,7 @@ class Mx28Servo {
   double gear_ = 0.0;       // motor-side angle (backlash model)
   double duty_ = 0.0;
   double motor_torque_ = 0.0;
-  bool energised_ = false;
+  double output_torque_ = 0.0;
   bool engaged_ = true;
   bool was_enabled_ = false;
 };

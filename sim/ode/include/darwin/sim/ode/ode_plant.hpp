@@ -54,6 +54,11 @@ struct FallParams {
                                     // robot folds to 0.23 m on its knee stops
 };
 
+// QuickStep: ODE's iterative projected Gauss-Seidel (O(rows x iterations)), the default.
+// Dantzig: dWorldStep, ODE's direct LCP solver (exact up to round-off; the reference solution of the
+// convergence study, sim/README.md). quickstep_iterations / quickstep_sor do not apply to it.
+enum class OdeSolver { QuickStep, Dantzig };
+
 struct OdePlantConfig {
   std::string urdf_path;        // empty = <assets>/darwin-op.urdf
   std::string servo_map_path;   // empty = <assets>/darwin-op-servos.yaml
@@ -61,6 +66,7 @@ struct OdePlantConfig {
   std::string torso_com_variant;  // empty = scenario's choice, else the URDF's value
 
   double step_s = 0.001;
+  OdeSolver solver = OdeSolver::QuickStep;
   int quickstep_iterations = 30;  // converged joint torques under walking loads (sim/ode/README.md)
   double quickstep_sor = 1.3;     // ODE default over-relaxation
   // Threads for QuickStep (ODE's built-in thread pool, dWorldSetStepThreadingImplementation);
@@ -112,6 +118,7 @@ struct GroundTruth {
   std::array<double, 2> foot_force_n{};               // normal ground reaction on each foot
   Eigen::Vector3d push_force = Eigen::Vector3d::Zero();
   std::array<double, kServoCount> joint_angles{};     // true servo angles (rad), index = ID - 1
+  std::array<double, kServoCount> joint_torques{};    // servo output torque of the last step (N*m, servo sign)
   bool fallen = false;
 };
 
@@ -153,6 +160,8 @@ class OdePlant final : public Plant {
   Eigen::Isometry3d link_pose(int link) const;  // link frame in the world
   Eigen::Vector3d center_of_mass() const;
   double motor_torque(int servo_index) const;   // electrical torque tau_s*u - b*w (N*m)
+  // Wall-clock time spent inside physics steps since construction (settling excluded), for benches.
+  double physics_wall_s() const;
   int ground_contact_count() const;
   int self_contact_count() const;                // robot-robot contacts in the last step
 
