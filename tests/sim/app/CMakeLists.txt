@@ -30,3 +30,17 @@ if(TARGET darwin_sim_ode)
   target_compile_definitions(bench_sim_lockstep PRIVATE DARWIN_SIM_EXE="$<TARGET_FILE:darwin-sim>")
   add_dependencies(bench_sim_lockstep darwin-sim)
 endif()
+
+# Closed-loop convergence study of the ODE solver settings: darwin-walk walking darwin-sim at a ladder of
+# QuickStep iterations against a reference, judged from ground truth (prints a table; not a ctest
+# test). Only its --smoke mode (one 3 s walk at two settings) runs in ctest, to prove the chain works.
+if(TARGET darwin_sim_ode AND TARGET darwin-walk)
+  add_executable(bench_sim_convergence bench_sim_convergence.cpp)
+  target_link_libraries(bench_sim_convergence PRIVATE darwin_protocols CLI11::CLI11)
+  target_compile_definitions(bench_sim_convergence PRIVATE
+    DARWIN_SIM_EXE="$<TARGET_FILE:darwin-sim>"
+    DARWIN_WALK_EXE="$<TARGET_FILE:darwin-walk>")
+  add_dependencies(bench_sim_convergence darwin-sim darwin-walk)
+  add_test(NAME bench_sim_convergence_smoke COMMAND bench_sim_convergence --smoke)
+  set_tests_properties(bench_sim_convergence_smoke PROPERTIES TIMEOUT 60)
+endif()
