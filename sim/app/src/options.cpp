@@ -135,17 +135,18 @@ std::optional<SimOptions> parse_options(int argc, char** argv) {
   app.add_option("--scenario", o.scenario, "ODE plant: scenario YAML (start pose, pushes, buttons, ground)")->type_name("FILE")->group("ODE plant");
   app.add_option("--log", o.log, "ODE plant: ground-truth CSV, one row per control period")->type_name("FILE")->group("ODE plant");
   app.add_flag("--stop-on-fall", o.stop_on_fall, "ODE plant: exit with status 3 when the robot falls")->group("ODE plant");
-  app.add_option("--ode-iterations", o.ode_iterations, "ODE plant: QuickStep iterations per step (default 30)")
+  app.add_option("--ode-iterations", o.ode_iterations, "ODE plant: QuickStep iterations per step; selects --ode-solver quickstep\n"
+                                                      "(default 30 there)")
       ->check(CLI::Range(1, 1000))->type_name("N")->group("ODE plant");
   double ode_step_ms = 0;
   app.add_option("--ode-step", ode_step_ms, "ODE plant: physics step in ms (default 1)")
       ->check(CLI::Range(0.1, 10.0))->type_name("MS")->group("ODE plant");
-  app.add_option("--ode-sor", o.ode_sor, "ODE plant: QuickStep over-relaxation (default 1.3)")
+  app.add_option("--ode-sor", o.ode_sor, "ODE plant: QuickStep over-relaxation (default 1.3); selects --ode-solver quickstep")
       ->check(CLI::Range(0.1, 2.0))->type_name("W")->group("ODE plant");
   app.add_option("--ode-contact-cfm", o.ode_contact_cfm, "ODE plant: ground contact softness CFM (default 1e-4)")
       ->check(CLI::Range(1e-9, 1.0))->type_name("CFM")->group("ODE plant");
-  app.add_option("--ode-solver", o.ode_solver, "ODE plant: quickstep (default; iterative, --ode-iterations) or dantzig\n"
-                                                "(dWorldStep, ODE's direct solver: the convergence reference, ~2x slower)")
+  app.add_option("--ode-solver", o.ode_solver, "ODE plant: dantzig (default: dWorldStep, ODE's direct solver, exact)\n"
+                                                "or quickstep (iterative, --ode-iterations: faster, not converged, sim/README.md)")
       ->check(CLI::IsMember({"quickstep", "dantzig"}))->type_name("SOLVER")->group("ODE plant");
   app.add_option("--ode-threads", o.ode_threads, "ODE plant: QuickStep threads (default 1). More is SLOWER on this robot\n"
                                                   "(one island, thread hand-offs every iteration) and NOT repeatable\n"
@@ -184,6 +185,10 @@ std::optional<SimOptions> parse_options(int argc, char** argv) {
     o.clock = ClockKind::Realtime;
   else
     throw UsageError("--clock: '" + clock + "' is not one of lockstep, realtime");
+  const bool quickstep_knob = o.ode_iterations > 0 || o.ode_sor > 0 || o.ode_threads > 1;
+  if (o.ode_solver == "dantzig" && quickstep_knob)
+    throw UsageError("--ode-iterations, --ode-sor and --ode-threads apply to --ode-solver quickstep, not dantzig");
+  if (o.ode_solver.empty() && quickstep_knob) o.ode_solver = "quickstep";
   if (o.clock == ClockKind::Lockstep && o.ode_threads > 1)
     throw UsageError("--ode-threads: more than 1 thread makes a run depend on thread timing; lockstep runs replay exactly");
   o.period_s = in_range(period, "--period", 0.01, 10'000) / 1000.0;

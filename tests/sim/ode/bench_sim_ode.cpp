@@ -2,7 +2,8 @@
 // and during a sideways push, at the default 1 ms step. Google Benchmark; the counters are
 //   s_per_step   - wall-clock time per physics step (UseRealTime: the threaded case sleeps on its pool)
 //   realtime_x   - simulated seconds per wall-clock second
-// The arguments are the QuickStep iteration count (30 = the default) and OdePlantConfig::threads.
+// The arguments are the QuickStep iteration count (0 = dWorldStep, the default solver) and
+// OdePlantConfig::threads.
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -16,7 +17,8 @@ namespace {
 OdePlantConfig config(const std::string& scenario, int iterations, int threads) {
   OdePlantConfig c;
   c.scenario_path = default_assets_dir() + "/scenarios/" + scenario;
-  c.quickstep_iterations = iterations;
+  c.solver = iterations > 0 ? OdeSolver::QuickStep : OdeSolver::Dantzig;
+  if (iterations > 0) c.quickstep_iterations = iterations;
   c.threads = threads;
   return c;
 }
@@ -52,6 +54,6 @@ void BM_Push(benchmark::State& s) { run(s, "push-sideways.yaml", 1.45, true); }
 
 }  // namespace
 
-BENCHMARK(BM_Stand)->ArgsProduct({{10, 20, 30}, {1}})->Args({30, 2})->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
-BENCHMARK(BM_Push)->ArgsProduct({{10, 20, 30}, {1}})->Args({30, 2})->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Stand)->ArgsProduct({{0, 10, 20, 30, 60}, {1}})->Args({30, 2})->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Push)->ArgsProduct({{0, 10, 20, 30, 60}, {1}})->Args({30, 2})->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK_MAIN();

@@ -410,6 +410,7 @@ TEST(Plant, SameSeedSameRun) {
 // so it is not the default and darwin-sim refuses it in lockstep.
 TEST(Plant, ThreadedQuickStepStands) {
   OdePlantConfig c = test::scenario_config("stand.yaml");
+  c.solver = OdeSolver::QuickStep;
   c.threads = 2;
   auto p = make(c);
   ASSERT_TRUE(p);

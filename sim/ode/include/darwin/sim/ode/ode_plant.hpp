@@ -2,7 +2,7 @@
 // The DARwIn-OP as an ODE 0.16 rigid-body simulation behind the Plant interface.
 //
 //   std::string err;
-//   darwin::sim::ode::OdePlantConfig cfg;                  // defaults: shipped assets, 1 ms, 30 iterations
+//   darwin::sim::ode::OdePlantConfig cfg;                  // defaults: shipped assets, 1 ms, dWorldStep
 //   cfg.scenario = *darwin::sim::ode::load_scenario(".../assets/scenarios/stand.yaml", &err);
 //   auto plant = darwin::sim::ode::make_ode_plant(cfg, &err);   // nullptr + err on any problem
 //   plant->set_servo_command(i, cmd); plant->advance(0.008); plant->imu(); ...
@@ -54,9 +54,10 @@ struct FallParams {
                                     // robot folds to 0.23 m on its knee stops
 };
 
-// QuickStep: ODE's iterative projected Gauss-Seidel (O(rows x iterations)), the default.
-// Dantzig: dWorldStep, ODE's direct LCP solver (exact up to round-off; the reference solution of the
-// convergence study, sim/README.md). quickstep_iterations / quickstep_sor do not apply to it.
+// Dantzig: dWorldStep, ODE's direct LCP solver: exact up to round-off, so no result depends on an
+// iteration count (the default; the convergence study in sim/README.md says why).
+// QuickStep: ODE's iterative projected Gauss-Seidel, quickstep_iterations sweeps: faster, but under
+// walking loads it is not converged below ~100 iterations (sim/README.md has the table).
 enum class OdeSolver { QuickStep, Dantzig };
 
 struct OdePlantConfig {
@@ -66,8 +67,8 @@ struct OdePlantConfig {
   std::string torso_com_variant;  // empty = scenario's choice, else the URDF's value
 
   double step_s = 0.001;
-  OdeSolver solver = OdeSolver::QuickStep;
-  int quickstep_iterations = 30;  // converged joint torques under walking loads (sim/ode/README.md)
+  OdeSolver solver = OdeSolver::Dantzig;
+  int quickstep_iterations = 30;  // solver = QuickStep only
   double quickstep_sor = 1.3;     // ODE default over-relaxation
   // Threads for QuickStep (ODE's built-in thread pool, dWorldSetStepThreadingImplementation);
   // 1 = ODE's single-threaded path in the calling thread (sim/ode/README.md: threads do not pay).
