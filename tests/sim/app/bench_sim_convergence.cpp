@@ -1,11 +1,13 @@
 // bench_sim_convergence: how much do the ODE solver settings move a closed-loop walk? darwin-walk walks
 // darwin-sim's ODE robot (lockstep, fixed seed) forward, sideways and turning, once per QuickStep
-// iteration count of a ladder and once at a reference (default: ODE's direct Dantzig solver). Every
+// iteration count of a ladder, at further settings (default: the plant's default solver, dWorldStep, at
+// 1 ms and at 0.5 ms) and once at a reference (default: QuickStep at 200 iterations). Every
 // figure comes from darwin-sim's ground-truth log, compared with the reference run row by row (same t):
 // distance and heading reached, CoP trace, stance-knee and stance-hip-roll torques; plus falls,
 // darwin-walk's exit code and darwin-sim's own physics cost (us per step). Prints a table; asserts
 // nothing (a bench, not a ctest test) except in --smoke, which CI runs to prove the bench still works.
-//   bench_sim_convergence [--iterations 10,15,20,30,60] [--reference dantzig|quickstep:N]
+//   bench_sim_convergence [--iterations 10,15,20,30,60] [--settings dantzig,dantzig@0.5]
+//                         [--reference quickstep:200]
 //                         [--walks forward,sideways,turn] [--duration S] [--extra-sim-arg ARG]...
 //                         [--csv FILE] [--smoke]
 // Exit: 0 table printed, 1 a run produced no data (or, with --smoke, any run not clean), 2 bad arguments.
@@ -102,7 +104,9 @@ std::vector<std::pair<std::size_t, std::size_t>> align(const Table& run, const T
 }
 
 struct TraceDiff {
-  double cop_mm = NAN, knee_nm = NAN, hip_roll_nm = NAN;
+  double cop_mm = NAN;      // world frame: includes how far the two robots have drifted apart
+  double cop_rel_mm = NAN;  // relative to the robot (trunk origin, heading frame): the drift removed
+  double knee_nm = NAN, hip_roll_nm = NAN;
   long cop_rows = 0, torque_rows = 0;
 };
 
@@ -110,13 +114,26 @@ TraceDiff trace_diff(const Table& run, const Table& ref) {
   TraceDiff d;
   const auto pairs = align(run, ref);
   const auto &ax = run.col("cop_x"), &ay = run.col("cop_y"), &bx = ref.col("cop_x"), &by = ref.col("cop_y");
-  double sum = 0;
+  const auto &rx = run.col("base_x"), &ry = run.col("base_y"), &ryaw = run.col("yaw");
+  const auto &fx = ref.col("base_x"), &fy = ref.col("base_y"), &fyaw = ref.col("yaw");
+  // The CoP in the robot's own frame: from the trunk origin, rotated into the trunk's heading.
+  auto relative = [](double cx, double cy, double bx0, double by0, double yaw) {
+    const double dx = cx - bx0, dy = cy - by0;
+    return std::pair{std::cos(yaw) * dx + std::sin(yaw) * dy, -std::sin(yaw) * dx + std::cos(yaw) * dy};
+  };
+  double sum = 0, sum_rel = 0;
   for (auto [i, j] : pairs) {
     if (std::isnan(ax[i]) || std::isnan(ay[i]) || std::isnan(bx[j]) || std::isnan(by[j])) continue;  // no contact
     sum += std::pow(ax[i] - bx[j], 2) + std::pow(ay[i] - by[j], 2);
+    const auto [ux, uy] = relative(ax[i], ay[i], rx[i], ry[i], ryaw[i]);
+    const auto [vx, vy] = relative(bx[j], by[j], fx[j], fy[j], fyaw[j]);
+    sum_rel += std::pow(ux - vx, 2) + std::pow(uy - vy, 2);
     ++d.cop_rows;
   }
-  if (d.cop_rows) d.cop_mm = 1000 * std::sqrt(sum / static_cast<double>(d.cop_rows));
+  if (d.cop_rows) {
+    d.cop_mm = 1000 * std::sqrt(sum / static_cast<double>(d.cop_rows));
+    d.cop_rel_mm = 1000 * std::sqrt(sum_rel / static_cast<double>(d.cop_rows));
+  }
 
   // The stance leg is chosen from the reference so that both runs are compared on the same joint.
   const auto &fl = ref.col("force_l"), &fr = ref.col("force_r");
@@ -155,10 +172,29 @@ const std::vector<Walk> kWalks{{"forward", "0.1,0,0", Axis::Forward},
 double along(const Progress& p, Axis a) { return a == Axis::Forward ? p.forward : a == Axis::Left ? p.left : p.heading; }
 const char* axis_name(Axis a) { return a == Axis::Forward ? "forward" : a == Axis::Left ? "left" : "heading"; }
 
+std::string fmt(const char* f, double v) {
+  if (std::isnan(v)) return "-";
+  char b[32];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
 struct Setting {
-  std::string solver;  // quickstep | dantzig
-  int iterations = 0;  // quickstep only
-  std::string label() const { return solver == "dantzig" ? "dantzig" : "quickstep " + std::to_string(iterations); }
+  std::string solver;   // quickstep | dantzig
+  int iterations = 0;   // quickstep only
+  double step_ms = 0;   // physics step; 0 = darwin-sim's default (1 ms)
+  std::string label() const {
+    std::string l = solver == "dantzig" ? "dantzig" : "quickstep " + std::to_string(iterations);
+    if (step_ms > 0) l += " @" + fmt("%g", step_ms) + " ms";
+    return l;
+  }
+  // The same setting with a finer step or twice the iterations: what a converged result must not notice.
+  bool refines(const Setting& o) const {
+    if (solver != o.solver) return false;
+    const double h = step_ms > 0 ? step_ms : 1.0, oh = o.step_ms > 0 ? o.step_ms : 1.0;
+    if (solver == "quickstep" && h == oh) return o.iterations == 2 * iterations;
+    return iterations == o.iterations && std::abs(oh - 0.5 * h) < 1e-9;
+  }
   bool operator==(const Setting&) const = default;
 };
 
@@ -196,6 +232,7 @@ Run run_walk(const Walk& walk, const Setting& s, double duration, const std::vec
   std::vector<std::string> sim_args{"--plant", "ode", "--clock", "lockstep", "--log", truth_path.string(), "--seed", "1",
                                     "--ode-solver", s.solver};
   if (s.solver == "quickstep") sim_args.insert(sim_args.end(), {"--ode-iterations", std::to_string(s.iterations)});
+  if (s.step_ms > 0) sim_args.insert(sim_args.end(), {"--ode-step", fmt("%g", s.step_ms)});
   sim_args.insert(sim_args.end(), extra.begin(), extra.end());
   try {
     SimProcess sim(sim_args, /*ideal_lockstep=*/false);
@@ -249,13 +286,6 @@ struct Row {
   std::string misses;  // which bounds were missed
 };
 
-std::string fmt(const char* f, double v) {
-  if (std::isnan(v)) return "-";
-  char b[32];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
-
 void evaluate(Row& row, const Row& ref, Axis axis) {
   if (!row.run.error.empty()) return;
   try {
@@ -276,7 +306,7 @@ void evaluate(Row& row, const Row& ref, Axis axis) {
   std::vector<std::string> miss;
   if (!(std::abs(row.d_along_pct) <= kMaxDistancePct)) miss.push_back(axis == Axis::Heading ? "heading %" : "distance");
   if (!(std::abs(row.d_heading_rad) <= kMaxHeadingRad)) miss.push_back("heading");
-  if (!(row.diff.cop_mm <= kMaxCopMm)) miss.push_back("CoP");
+  if (!(row.diff.cop_rel_mm <= kMaxCopMm)) miss.push_back("CoP");
   if (row.fell) miss.push_back("fell");
   if (row.run.walk_exit != 0) miss.push_back("exit");
   row.meets = miss.empty();
@@ -286,8 +316,8 @@ void evaluate(Row& row, const Row& ref, Axis axis) {
 void print_walk(const Walk& walk, double duration, const std::vector<Row>& rows) {
   const char* d_col = walk.axis == Axis::Forward ? "d fwd%" : walk.axis == Axis::Left ? "d left%" : "d head%";
   std::printf("\n%s: --walk %s@%g (compared along: %s)\n", walk.name.c_str(), walk.command.c_str(), duration, axis_name(walk.axis));
-  std::printf("%-26s %7s %7s %8s %8s %10s %7s %8s %8s %4s %4s %8s  %s\n", "setting", "fwd m", "left m", "head rad", d_col,
-              "d head rad", "CoP mm", "knee Nm", "hipR Nm", "fell", "exit", "us/step", "bounds");
+  std::printf("%-26s %7s %7s %8s %8s %10s %7s %7s %8s %8s %4s %4s %8s  %s\n", "setting", "fwd m", "left m", "head rad", d_col,
+              "d head rad", "CoP mm", "CoPr mm", "knee Nm", "hipR Nm", "fell", "exit", "us/step", "bounds");
   for (const auto& r : rows) {
     if (!r.run.error.empty()) {
       std::printf("%-26s FAILED: %s\n", r.label.c_str(), r.run.error.c_str());
@@ -295,36 +325,36 @@ void print_walk(const Walk& walk, double duration, const std::vector<Row>& rows)
     }
     std::string verdict = r.is_reference ? (r.fell || r.run.walk_exit != 0 ? "ref (not clean)" : "ref")
                                          : r.meets ? "yes" : "NO (" + r.misses + ")";
-    std::printf("%-26s %7.3f %7.3f %+8.3f %8s %10s %7s %8s %8s %4s %4d %8s  %s\n", r.label.c_str(), r.p.forward, r.p.left,
+    std::printf("%-26s %7.3f %7.3f %+8.3f %8s %10s %7s %7s %8s %8s %4s %4d %8s  %s\n", r.label.c_str(), r.p.forward, r.p.left,
                 r.p.heading, r.is_reference ? "" : fmt("%+.2f", r.d_along_pct).c_str(),
                 r.is_reference ? "" : fmt("%+.4f", r.d_heading_rad).c_str(), r.is_reference ? "" : fmt("%.2f", r.diff.cop_mm).c_str(),
+                r.is_reference ? "" : fmt("%.2f", r.diff.cop_rel_mm).c_str(),
                 r.is_reference ? "" : fmt("%.4f", r.diff.knee_nm).c_str(), r.is_reference ? "" : fmt("%.4f", r.diff.hip_roll_nm).c_str(),
                 r.fell ? "yes" : "no", r.run.walk_exit, fmt("%.1f", r.run.us_per_step).c_str(), verdict.c_str());
     if (!r.run.note.empty()) std::printf("%-26s   (%s)\n", "", r.run.note.c_str());
   }
-  // Self-convergence: does doubling the iterations still move the result?
+  // Self-convergence: do twice the iterations (QuickStep) or half the step (any solver) still move it?
   bool any = false;
   for (const auto& a : rows)
     for (const auto& b : rows) {
-      if (a.setting.solver != "quickstep" || b.setting.solver != "quickstep" || b.setting.iterations != 2 * a.setting.iterations)
-        continue;
+      if (!a.setting.refines(b.setting)) continue;
       any = true;
       if (!a.run.error.empty() || !b.run.error.empty()) {
-        std::printf("quickstep %d vs %d: no data\n", a.setting.iterations, b.setting.iterations);
+        std::printf("%s vs %s: no data\n", a.setting.label().c_str(), b.setting.label().c_str());
         continue;
       }
       const double va = along(a.p, walk.axis), vb = along(b.p, walk.axis);
       const double pct = std::abs(vb) > 1e-9 ? 100 * (va - vb) / std::abs(vb) : NAN;
-      std::printf("quickstep %d vs %d: %s %.4f vs %.4f %s, %+.2f %% (within %.0f %%: %s)\n", a.setting.iterations,
-                  b.setting.iterations, axis_name(walk.axis), va, vb, walk.axis == Axis::Heading ? "rad" : "m", pct,
+      std::printf("%s vs %s: %s %.4f vs %.4f %s, %+.2f %% (within %.0f %%: %s)\n", a.setting.label().c_str(),
+                  b.setting.label().c_str(), axis_name(walk.axis), va, vb, walk.axis == Axis::Heading ? "rad" : "m", pct,
                   kMaxDistancePct, std::abs(pct) <= kMaxDistancePct ? "yes" : "NO");
     }
-  if (!any) std::printf("(no N and 2N pair in the ladder: no self-convergence line)\n");
+  if (!any) std::printf("(no setting with its refinement (2N iterations or half the step): no self-convergence line)\n");
 }
 
 void write_csv(std::ofstream& out, const std::vector<Row>& rows) {
   out << "walk,setting,solver,iterations,reference,forward_m,left_m,heading_rad,d_along_pct,d_heading_rad,cop_rms_mm,"
-         "knee_rms_nm,hip_roll_rms_nm,cop_rows,torque_rows,fell,walk_exit,us_per_step,wall_s,meets_bounds,error\n";
+         "cop_rel_rms_mm,knee_rms_nm,hip_roll_rms_nm,cop_rows,torque_rows,fell,walk_exit,us_per_step,wall_s,meets_bounds,error\n";
   for (const auto& r : rows) {
     auto num = [](double v) { return fmt("%.6g", v) == "-" ? std::string() : fmt("%.6g", v); };
     std::string err = r.run.error.empty() ? r.run.note : r.run.error;
@@ -332,21 +362,34 @@ void write_csv(std::ofstream& out, const std::vector<Row>& rows) {
       if (c == ',' || c == '\n') c = ';';
     out << r.walk << ',' << r.label << ',' << r.setting.solver << ',' << (r.setting.solver == "quickstep" ? std::to_string(r.setting.iterations) : "")
         << ',' << (r.is_reference ? 1 : 0) << ',' << num(r.p.forward) << ',' << num(r.p.left) << ',' << num(r.p.heading) << ','
-        << num(r.d_along_pct) << ',' << num(r.d_heading_rad) << ',' << num(r.diff.cop_mm) << ',' << num(r.diff.knee_nm) << ','
+        << num(r.d_along_pct) << ',' << num(r.d_heading_rad) << ',' << num(r.diff.cop_mm) << ',' << num(r.diff.cop_rel_mm) << ',' << num(r.diff.knee_nm) << ','
         << num(r.diff.hip_roll_nm) << ',' << r.diff.cop_rows << ',' << r.diff.torque_rows << ',' << (r.fell ? 1 : 0) << ','
         << r.run.walk_exit << ',' << num(r.run.us_per_step) << ',' << num(r.run.wall_s) << ','
         << (r.is_reference ? "" : r.meets ? "1" : "0") << ',' << err << '\n';
   }
 }
 
-std::optional<Setting> parse_reference(const std::string& s) {
-  if (s == "dantzig") return Setting{"dantzig", 0};
+// "dantzig", "quickstep:N", either with "@MS" for the physics step (e.g. dantzig@0.5).
+std::optional<Setting> parse_setting(const std::string& text) {
+  Setting out;
+  std::string s = text;
+  if (const auto at = s.find('@'); at != std::string::npos) {
+    char* end = nullptr;
+    out.step_ms = std::strtod(s.c_str() + at + 1, &end);
+    if (end == s.c_str() + at + 1 || *end != '\0' || !(out.step_ms >= 0.1 && out.step_ms <= 10.0)) return std::nullopt;
+    s.resize(at);
+  }
+  if (s == "dantzig") {
+    out.solver = "dantzig";
+    return out;
+  }
   if (s.rfind("quickstep:", 0) != 0) return std::nullopt;
   const std::string n = s.substr(10);
   if (n.empty() || n.size() > 4 || n.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
-  const int it = std::stoi(n);
-  if (it < 1 || it > 1000) return std::nullopt;
-  return Setting{"quickstep", it};
+  out.solver = "quickstep";
+  out.iterations = std::stoi(n);
+  if (out.iterations < 1 || out.iterations > 1000) return std::nullopt;
+  return out;
 }
 
 int usage_error(const std::string& msg) {
@@ -359,13 +402,20 @@ int usage_error(const std::string& msg) {
 int main(int argc, char** argv) {
   CLI::App cli{"Closed-loop convergence study of darwin-sim's ODE solver settings (darwin-walk over a pty, lockstep)"};
   std::vector<int> ladder{10, 15, 20, 30, 60};
-  std::string reference_arg = "dantzig", csv_path;
+  // The default plant (dWorldStep, 1 ms) and its half-step check are judged against QuickStep at 200
+  // iterations, an independent solver run to convergence; the ladder shows how QuickStep gets there.
+  std::string reference_arg = "quickstep:200", csv_path;
+  std::vector<std::string> setting_args{"dantzig", "dantzig@0.5"};
   std::vector<std::string> walk_names{"forward", "sideways", "turn"}, extra_raw;
   double duration = 20;
   bool smoke = false;
   cli.add_option("--iterations", ladder, "QuickStep iteration ladder (default 10,15,20,30,60)")
       ->delimiter(',')->check(CLI::Range(1, 1000))->type_name("N,N,...");
-  cli.add_option("--reference", reference_arg, "the reference: dantzig (default) or quickstep:N")->type_name("SOLVER");
+  cli.add_option("--settings", setting_args, "further settings after the ladder (default dantzig,dantzig@0.5):\n"
+                                             "dantzig or quickstep:N, with @MS for the physics step")
+      ->delimiter(',')->type_name("S,S,...");
+  cli.add_option("--reference", reference_arg, "the reference (default quickstep:200): a setting as in --settings")
+      ->type_name("SETTING");
   auto* walks_opt = cli.add_option("--walks", walk_names, "walks to run (default forward,sideways,turn)")
                         ->delimiter(',')->check(CLI::IsMember({"forward", "sideways", "turn"}))->type_name("W,W,...");
   auto* duration_opt = cli.add_option("--duration", duration, "walking time per run in s (default 20)")
@@ -384,8 +434,14 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return usage_error(std::string(e.what()) + " (see --help)");
   }
-  const auto reference = parse_reference(reference_arg);
-  if (!reference) return usage_error("--reference: '" + reference_arg + "' is not dantzig or quickstep:N (N = 1..1000)");
+  const auto reference = parse_setting(reference_arg);
+  if (!reference) return usage_error("--reference: '" + reference_arg + "' is not dantzig or quickstep:N (N = 1..1000), @MS optional");
+  std::vector<Setting> more;
+  for (const auto& a : setting_args) {
+    const auto s = parse_setting(a);
+    if (!s) return usage_error("--settings: '" + a + "' is not dantzig or quickstep:N (N = 1..1000), @MS optional");
+    more.push_back(*s);
+  }
   if (ladder.empty()) return usage_error("--iterations: empty ladder");
   std::vector<std::string> extra;
   for (const auto& a : extra_raw) {
@@ -396,6 +452,7 @@ int main(int argc, char** argv) {
     walk_names = {"forward"};
     duration = 3;
     ladder.resize(1);
+    more.clear();
   }
   std::ofstream csv;
   if (!csv_path.empty()) {
@@ -407,14 +464,17 @@ int main(int argc, char** argv) {
   std::vector<Setting> settings;
   for (int n : ladder)
     if (Setting s{"quickstep", n}; std::find(settings.begin(), settings.end(), s) == settings.end()) settings.push_back(s);
+  for (const auto& s : more)
+    if (std::find(settings.begin(), settings.end(), s) == settings.end()) settings.push_back(s);
   if (std::find(settings.begin(), settings.end(), *reference) == settings.end()) settings.push_back(*reference);
 
   std::printf("bench_sim_convergence: darwin-walk --clock lockstep --timeout-margin-ms 200 against darwin-sim --plant ode "
               "--clock lockstep --seed 1");
   for (const auto& a : extra) std::printf(" %s", a.c_str());
   std::printf("\nbounds against the reference: distance along the command (turn: heading) within %.0f %%, heading within "
-              "%.2f rad, CoP trace within %.0f mm RMS, no fall, darwin-walk exit 0\n"
-              "CoP: RMS over rows with the same t where both have a CoP; knee/hipR: RMS torque difference of the leg "
+              "%.2f rad, CoP trace relative to the robot within %.0f mm RMS, no fall, darwin-walk exit 0\n"
+              "CoP: RMS over rows with the same t where both have a CoP, world frame (includes the drift between the two\n"
+              "runs); CoPr: the same in the robot's frame (from the trunk origin, in its heading); knee/hipR: RMS torque difference of the leg "
               "with the larger foot force in the reference\n",
               kMaxDistancePct, kMaxHeadingRad, kMaxCopMm);
   std::fflush(stdout);
