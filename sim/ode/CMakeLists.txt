@@ -3,6 +3,12 @@ add_library(darwin_sim_ode
   src/model.cpp
   src/mx28.cpp
   src/scenario.cpp
+  src/imu_model.cpp
+  src/fsr_model.cpp
+  src/start_pose.cpp
+  src/scenario_events.cpp
+  src/check_config.cpp
+  src/ode_world.cpp
   src/ode_plant.cpp
   src/ground_truth_log.cpp)
 target_include_directories(darwin_sim_ode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

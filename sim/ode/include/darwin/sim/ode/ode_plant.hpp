@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "darwin/sim/ode/imu_model.hpp"  // ImuParams
 #include "darwin/sim/ode/model.hpp"
 #include "darwin/sim/ode/mx28.hpp"
 #include "darwin/sim/ode/scenario.hpp"
@@ -35,16 +36,6 @@ struct ContactParams {
   int max_contacts_per_pair = 4;    // box-plane gives at most 4
   bool self_collision = true;       // robot links with each other
   int self_collision_min_tree_distance = 3;  // links closer than this in the kinematic tree never collide
-};
-
-struct ImuParams {
-  // Noise is white, Gaussian, per reading (one reading per physics step), after the low-pass.
-  double accel_noise_std_mps2 = 0.02;   // LIS331DLH 218 ug/rtHz over ~50 Hz = 0.015 m/s^2
-  double gyro_noise_std_rad_s = 0.004;  // L3G4200D 0.03 dps/rtHz over ~50 Hz = 0.0037 rad/s
-  Eigen::Vector3d accel_bias_mps2 = Eigen::Vector3d::Zero();
-  Eigen::Vector3d gyro_bias_rad_s = Eigen::Vector3d::Zero();
-  double accel_lowpass_hz = 50.0;  // first-order; 0 = none (sensor bandwidth; the CM730 samples at 260 Hz)
-  double gyro_lowpass_hz = 50.0;
 };
 
 struct FallParams {
