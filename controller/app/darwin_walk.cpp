@@ -209,6 +209,9 @@ int main(int argc, char** argv) {
   for (int i = 7; i <= 18; ++i) columns.push_back("q_plan_" + std::to_string(i));
   // Leg servo PRESENT_LOAD (fraction of max torque, positive = CCW) as read this period.
   for (int i = 7; i <= 18; ++i) columns.push_back("load_" + std::to_string(i));
+  // Planned sole frames (walk frame): what a foot-relative CoP or ZMP error is measured against.
+  for (const char* f : {"foot_l_", "foot_r_"})
+    for (const char* c : {"x", "y", "z", "yaw"}) columns.push_back(std::string(f) + c);
   if (!log_path.empty()) {
     std::string err;
     if (!run_log.open(log_path, columns, err)) return fail(kExitUsage, err);
@@ -351,6 +354,8 @@ int main(int argc, char** argv) {
       row.insert(row.end(), pose.begin(), pose.end());
       row.insert(row.end(), out.servo_angles.begin(), out.servo_angles.end());
       row.insert(row.end(), state.load_fraction.begin() + 6, state.load_fraction.begin() + 18);
+      for (const FootState* f : {&out.left_foot, &out.right_foot})
+        row.insert(row.end(), {f->position.x(), f->position.y(), f->position.z(), f->yaw});
       if (!run_log.row(row)) {
         std::fprintf(stderr, "darwin-walk: %s; stopping the walk\n", run_log.error().c_str());
         run_log.close();

@@ -13,7 +13,7 @@ std::unique_ptr<GroundTruthLog> GroundTruthLog::open(const std::string& path, co
     return nullptr;
   }
   std::fputs("t,base_x,base_y,base_z,roll,pitch,yaw,com_x,com_y,com_z,cop_x,cop_y,force_l,force_r,push_fx,push_fy,push_fz,"
-             "cop_lx,cop_ly,cop_rx,cop_ry,fallen",
+             "cop_lx,cop_ly,cop_rx,cop_ry,fallen,sole_lx,sole_ly,sole_lyaw,sole_rx,sole_ry,sole_ryaw",
              f);
   for (const auto& s : model.servos) std::fprintf(f, ",q_%s", s.name.empty() ? s.joint.c_str() : s.name.c_str());
   for (const auto& s : model.servos) std::fprintf(f, ",tau_%s", s.name.empty() ? s.joint.c_str() : s.name.c_str());
@@ -37,6 +37,8 @@ bool GroundTruthLog::write(const OdePlant& plant) {
                g.foot_cop_valid[L] ? g.foot_cop[L].x() : nan, g.foot_cop_valid[L] ? g.foot_cop[L].y() : nan,
                g.foot_cop_valid[R] ? g.foot_cop[R].x() : nan, g.foot_cop_valid[R] ? g.foot_cop[R].y() : nan,
                g.fallen ? 1 : 0);
+  for (const int f : {L, R})
+    std::fprintf(file_, ",%.6f,%.6f,%.6f", g.sole_position[f].x(), g.sole_position[f].y(), g.sole_yaw[f]);
   for (double q : g.joint_angles) std::fprintf(file_, ",%.6f", q);
   for (double t : g.joint_torques) std::fprintf(file_, ",%.5f", t);
   std::string ev;

@@ -297,6 +297,9 @@ GroundTruth OdePlant::ground_truth() const {
   for (int f = 0; f < 2; ++f) {
     g.foot_cop_valid[f] = I.feet[f].ground_truth().valid();
     g.foot_force_n[f] = I.feet[f].ground_truth().force_n();
+    const Eigen::Isometry3d sole = I.sole_pose(f);
+    g.sole_position[f] = sole.translation();
+    g.sole_yaw[f] = std::atan2(sole.linear()(1, 0), sole.linear()(0, 0));
   }
   g.foot_cop = I.foot_cop;
   g.push_force = I.inputs.total_push_force();

@@ -45,6 +45,7 @@ OdeWorld::OdeWorld(const RobotModel& model, const OdePlantConfig& c)
       servo_(c.servo),
       solver_(c.solver),
       joint_stops_(c.joint_stops),
+      route_reactions_(c.route_servo_reactions),
       ode_seed_(static_cast<unsigned long>(c.seed)) {
   joint_servo_.assign(model.joints.size(), -1);
   for (int s = 0; s < kServoCount; ++s) joint_servo_[model.servos[s].joint_index] = s;
@@ -340,6 +341,10 @@ void OdeWorld::add_joint_torque(int j, double t) {
   body_couple_[model_.joints[j].child_link] += t * a;
   Eigen::Vector3d c = -t * a;
   int link = model_.joints[j].parent_link;
+  if (!route_reactions_) {
+    body_couple_[link] += c;
+    return;
+  }
   for (int pj = model_.links[link].parent_joint; pj >= 0; pj = model_.links[link].parent_joint) {
     dJointGetHingeAxis(hinges_[pj], ax);
     const Eigen::Vector3d ap(ax[0], ax[1], ax[2]);

@@ -107,6 +107,7 @@ class OdeWorld {
   Mx28Params servo_;  // armature
   OdeSolver solver_;
   bool joint_stops_;
+  bool route_reactions_;
   unsigned long ode_seed_;
 
   dWorldID world_ = nullptr;

@@ -335,7 +335,8 @@ TEST(Plant, GroundTruthLogWritesOneFlushedRowPerCall) {
   EXPECT_NE(header.find("q_HEAD_TILT"), std::string::npos);
   EXPECT_NE(header.find("tau_R_KNEE"), std::string::npos);
   const auto columns = std::count(header.begin(), header.end(), ',') + 1;
-  EXPECT_EQ(columns, 22 + 2 * kServoCount + 1);  // + joint angles and servo torques
+  EXPECT_NE(header.find("sole_lx,sole_ly,sole_lyaw,sole_rx,sole_ry,sole_ryaw"), std::string::npos);
+  EXPECT_EQ(columns, 22 + 6 + 2 * kServoCount + 1);  // + sole poses, joint angles and servo torques
   int rows = 0;
   bool push_logged = false;
   while (std::getline(in, line)) {
@@ -393,6 +394,60 @@ TEST(Plant, ConfigContractsAreChecked) {
   c = test::quiet_config();
   c.torso_com_variant = "cad";
   EXPECT_TRUE(make_ode_plant(c, &err)) << err;
+  // The explicit servo torque is stable only on the rotor armature (mx28.hpp).
+  c = test::quiet_config();
+  c.servo.armature_mode = ArmatureMode::None;
+  EXPECT_FALSE(make_ode_plant(c, &err));
+  EXPECT_NE(err.find("servo.armature"), std::string::npos) << err;
+  c = test::quiet_config();
+  c.servo.armature = 1e-4;  // below b * h = 4.3e-4
+  EXPECT_FALSE(make_ode_plant(c, &err));
+  EXPECT_NE(err.find("servo.armature"), std::string::npos) << err;
+}
+
+// Routing the servo reactions up the tree (ode_world.cpp) is exact: with ODE's direct solver the robot
+// moves the same with and without it, through a push, up to round-off (amplified where a joint crosses
+// an encoder count: far below one count, 1.5e-3 rad, and below any solver setting's effect). Without
+// the routing, QuickStep at 10 iterations throws the robot about within the settling second.
+TEST(Plant, RoutedServoReactionsAreExact) {
+  auto run = [](bool routed, OdeSolver solver, int iterations) {
+    OdePlantConfig c = test::scenario_config("push-sideways.yaml");
+    c.route_servo_reactions = routed;
+    c.solver = solver;
+    if (iterations > 0) c.quickstep_iterations = iterations;
+    auto p = make(c);
+    if (!p) return GroundTruth{};
+    p->advance(1.65);  // into the 1.5 s push
+    return p->ground_truth();
+  };
+  const GroundTruth a = run(true, OdeSolver::Dantzig, 0), b = run(false, OdeSolver::Dantzig, 0);
+  EXPECT_LT((a.base_position - b.base_position).norm(), 1e-5);
+  EXPECT_NEAR(a.roll, b.roll, 1e-4);
+  for (int s = 0; s < kServoCount; ++s) EXPECT_NEAR(a.joint_angles[s], b.joint_angles[s], 1e-4) << "servo " << s + 1;
+  EXPECT_GT(std::abs(a.roll), 0.01) << "the push moved the robot";
+  // The same comparison with QuickStep at 10 iterations: routed it stands through the push,
+  // unrouted it does not hold together.
+  const GroundTruth q = run(true, OdeSolver::QuickStep, 10), u = run(false, OdeSolver::QuickStep, 10);
+  EXPECT_FALSE(q.fallen);
+  EXPECT_NEAR(q.base_position.z(), a.base_position.z(), 0.005);
+  EXPECT_TRUE(u.fallen || std::abs(u.base_position.z() - a.base_position.z()) > 0.05);
+}
+
+TEST(Plant, GroundTruthSolesAreTheSupportPoints) {
+  auto p = make(test::scenario_config("stand.yaml"));
+  ASSERT_TRUE(p);
+  p->advance(0.5);
+  const GroundTruth g = p->ground_truth();
+  for (int f = 0; f < 2; ++f) {
+    EXPECT_NEAR(g.sole_position[f].z(), 0.0, 0.002) << "on the ground";
+    EXPECT_NEAR(g.sole_yaw[f], 0.0, 0.02);
+    ASSERT_TRUE(g.foot_cop_valid[f]);
+    // standing still, each foot's CoP lies on its own sole (105 x 66 mm)
+    EXPECT_LT(std::abs(g.foot_cop[f].x() - g.sole_position[f].x()), 0.0525);
+    EXPECT_LT(std::abs(g.foot_cop[f].y() - g.sole_position[f].y()), 0.033);
+  }
+  const int L = static_cast<int>(Foot::Left), R = static_cast<int>(Foot::Right);
+  EXPECT_GT(g.sole_position[L].y() - g.sole_position[R].y(), 0.05) << "left foot on the left";
 }
 
 TEST(Plant, SameSeedSameRun) {

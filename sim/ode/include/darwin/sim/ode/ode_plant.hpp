@@ -59,6 +59,10 @@ struct OdePlantConfig {
 
   double step_s = 0.001;
   OdeSolver solver = OdeSolver::Dantzig;
+  // Servo reactions routed up the tree to bodies with inertia about them (ode_world.cpp): exact, so
+  // the motion is the same either way with dWorldStep; without it QuickStep at 10-20 iterations
+  // explodes. A switch for the test that shows the equivalence.
+  bool route_servo_reactions = true;
   int quickstep_iterations = 30;  // solver = QuickStep only
   double quickstep_sor = 1.3;     // ODE default over-relaxation
   // Threads for QuickStep (ODE's built-in thread pool, dWorldSetStepThreadingImplementation);
@@ -108,6 +112,10 @@ struct GroundTruth {
   std::array<bool, 2> foot_cop_valid{};              // index by Foot
   std::array<Eigen::Vector2d, 2> foot_cop{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
   std::array<double, 2> foot_force_n{};               // normal ground reaction on each foot
+  // Each sole's bottom centre (world) and heading (yaw of its x axis): the actual support points that
+  // a foot-relative CoP or ZMP error is measured from.
+  std::array<Eigen::Vector3d, 2> sole_position{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+  std::array<double, 2> sole_yaw{};
   Eigen::Vector3d push_force = Eigen::Vector3d::Zero();
   std::array<double, kServoCount> joint_angles{};     // true servo angles (rad), index = ID - 1
   std::array<double, kServoCount> joint_torques{};    // servo output torque of the last step (N*m, servo sign)
