@@ -132,10 +132,47 @@ double rms_from_true_cop(const WalkRun& run, const std::string& x_col, const std
 
 double cop_vs_zmp_reference_rms(const WalkRun& run) { return rms_from_true_cop(run, "zmp_ref_x", "zmp_ref_y"); }
 
+// The same comparison relative to the feet, free of the drift between where the robot is and where the
+// plan thinks it is: in single support (one foot carries > 95 % of the load), the true CoP in the
+// actual stance sole's frame (ground truth sole_*) against the logged point in the planned stance
+// sole's frame (darwin-walk's foot_*). RMS distance (m) over those periods.
+double foot_relative_rms(const WalkRun& run, const std::string& x_col, const std::string& y_col, long* samples = nullptr) {
+  const auto &tr = run.controller.col("t_run"), &cx = run.controller.col(x_col), &cy = run.controller.col(y_col);
+  const auto& phase = run.controller.col("phase");
+  const auto &tt = run.truth.col("t"), &px = run.truth.col("cop_x"), &py = run.truth.col("cop_y");
+  const auto &fl = run.truth.col("force_l"), &fr = run.truth.col("force_r");
+  if (tr.empty() || tt.empty()) return NAN;
+  // In a frame at (x, y) with heading yaw.
+  auto in_frame = [](double px_, double py_, double x, double y, double yaw) {
+    const double dx = px_ - x, dy = py_ - y;
+    return std::pair{std::cos(yaw) * dx + std::sin(yaw) * dy, -std::sin(yaw) * dx + std::cos(yaw) * dy};
+  };
+  double sum = 0;
+  long n = 0;
+  for (std::size_t k = 0; k < tr.size(); ++k) {
+    if (phase[k] == 0) continue;
+    const auto at = std::lower_bound(tt.begin(), tt.end(), tr[k] + 0.01 - 1e-6) - tt.begin();
+    const std::size_t i = std::min<std::size_t>(static_cast<std::size_t>(at), tt.size() - 1);
+    const double total = fl[i] + fr[i];
+    if (std::isnan(px[i]) || total < 1.0 || std::max(fl[i], fr[i]) < 0.95 * total) continue;
+    const std::string side = fl[i] > fr[i] ? "l" : "r";
+    const auto truth = in_frame(px[i], py[i], run.truth.col("sole_" + side + "x")[i], run.truth.col("sole_" + side + "y")[i],
+                                run.truth.col("sole_" + side + "yaw")[i]);
+    const auto plan = in_frame(cx[k], cy[k], run.controller.col("foot_" + side + "_x")[k],
+                               run.controller.col("foot_" + side + "_y")[k], run.controller.col("foot_" + side + "_yaw")[k]);
+    sum += std::pow(truth.first - plan.first, 2) + std::pow(truth.second - plan.second, 2);
+    ++n;
+  }
+  if (samples) *samples = n;
+  return n ? std::sqrt(sum / static_cast<double>(n)) : NAN;
+}
+
 void report(const char* name, const WalkRun& run) {
   const auto p = progress(run.truth);
-  std::printf("[closed loop] %s: forward %.3f m, left %.3f m, heading %+.3f rad, CoP-vs-ZMP-ref RMS %.1f mm, exit %d\n%s",
-              name, p.forward, p.left, p.heading, 1000 * cop_vs_zmp_reference_rms(run), run.exit_code,
+  std::printf("[closed loop] %s: forward %.3f m, left %.3f m, heading %+.3f rad, CoP-vs-ZMP-ref RMS %.1f mm (common frame), "
+              "%.1f mm relative to the stance foot (single support), exit %d\n%s",
+              name, p.forward, p.left, p.heading, 1000 * cop_vs_zmp_reference_rms(run),
+              1000 * foot_relative_rms(run, "zmp_ref_x", "zmp_ref_y"), run.exit_code,
               run.walk_stdout.c_str());
 }
 
@@ -240,10 +277,13 @@ TEST(ClosedLoop, FsrFeetGiveTheMeasuredZmp) {
   EXPECT_NE(run.walk_stdout.find("FSR estimate"), std::string::npos) << run.walk_stdout;
   // The controller's measured ZMP (FSR cells placed with the planned feet) against the simulator's
   // true centre of pressure, over the walk.
+  // Compared relative to the stance foot (the FSR cells sit on the planned feet, so the drift between
+  // plan and robot is not the FSRs' error); the common-frame figure is printed beside it.
   long n = 0;
-  const double rms = rms_from_true_cop(run, "zmp_meas_x", "zmp_meas_y", &n);
-  ASSERT_GT(n, 500);
-  std::printf("[closed loop] FSR measured ZMP vs true CoP: RMS %.1f mm over %ld periods\n", 1000 * rms, n);
+  const double rms = foot_relative_rms(run, "zmp_meas_x", "zmp_meas_y", &n);
+  ASSERT_GT(n, 250);
+  std::printf("[closed loop] FSR measured ZMP vs true CoP: RMS %.1f mm relative to the stance foot over %ld single-support "
+              "periods (%.1f mm in the common frame)\n", 1000 * rms, n, 1000 * rms_from_true_cop(run, "zmp_meas_x", "zmp_meas_y"));
   EXPECT_LT(rms, 0.02);
 }
 
