@@ -13,46 +13,18 @@
 #include <sstream>
 
 #include "sim_process.hpp"
+#include "truth_table.hpp"
 
 namespace {
 
 using darwin::sim::apptest::Process;
 using darwin::sim::apptest::SimProcess;
 using darwin::sim::apptest::Clock;
+using darwin::sim::apptest::Table;
+using darwin::sim::apptest::progress;
+using darwin::sim::apptest::fell;
+using darwin::sim::apptest::read_csv;
 using namespace std::chrono_literals;
-
-// A CSV file as numeric columns by name (non-numeric cells read as NaN).
-struct Table {
-  std::map<std::string, std::vector<double>> columns;
-  std::size_t rows = 0;
-  const std::vector<double>& col(const std::string& name) const {
-    const auto it = columns.find(name);
-    if (it == columns.end()) throw std::runtime_error("no column " + name);
-    return it->second;
-  }
-};
-
-Table read_csv(const std::filesystem::path& path) {
-  Table t;
-  std::ifstream in(path);
-  std::string line;
-  if (!std::getline(in, line)) return t;
-  std::vector<std::string> names;
-  std::stringstream hs(line);
-  for (std::string n; std::getline(hs, n, ',');) names.push_back(n);
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::size_t i = 0;
-    for (std::string cell; i < names.size(); ++i) {
-      if (!std::getline(ls, cell, ',')) cell.clear();
-      char* end = nullptr;
-      const double v = std::strtod(cell.c_str(), &end);
-      t.columns[names[i]].push_back(end != cell.c_str() ? v : std::nan(""));
-    }
-    ++t.rows;
-  }
-  return t;
-}
 
 struct WalkRun {
   int exit_code = -1;
@@ -85,64 +57,29 @@ WalkRun run_walk(const std::vector<std::string>& walk_args, const std::vector<st
   return run;
 }
 
-bool fell(const Table& truth) {
-  for (double f : truth.col("fallen"))
-    if (f == 1.0) return true;
-  return false;
-}
-
-// Displacement and heading change of the trunk between the first and last ground-truth rows,
-// expressed in the robot's initial heading frame.
-struct Progress {
-  double forward = 0, left = 0, heading = 0;
+// Where the true CoP and a logged point are compared.
+enum class Frame {
+  // The common start frame: darwin-sim's origin is midway between the soles at t = 0 with x along the
+  // initial heading, darwin-walk's walk frame starts midway between the feet, x forward (the 1 mm
+  // between ankle axis and sole centre is below anything measured here). Includes the drift between
+  // where the robot is and where the plan thinks it is.
+  Common,
+  // Relative to the feet, free of that drift: in single support (one foot carries > 95 % of the load),
+  // the true CoP in the actual stance sole's frame (ground truth sole_*) against the logged point in the
+  // planned stance sole's frame (darwin-walk's foot_*).
+  StanceFoot,
 };
-Progress progress(const Table& truth) {
-  const auto &x = truth.col("base_x"), &y = truth.col("base_y"), &yaw = truth.col("yaw");
-  const double dx = x.back() - x.front(), dy = y.back() - y.front(), y0 = yaw.front();
-  double turned = 0;  // unwrapped
-  for (std::size_t i = 1; i < yaw.size(); ++i) turned += std::remainder(yaw[i] - yaw[i - 1], 2 * std::numbers::pi);
-  return {std::cos(y0) * dx + std::sin(y0) * dy, -std::sin(y0) * dx + std::cos(y0) * dy, turned};
-}
 
 // RMS distance (m) between the true centre of pressure (ground truth) and a point the controller
 // logged (columns x_col, y_col), over the walking periods with ground contact; `samples` gets the count.
-// The frames coincide by construction: darwin-sim's origin is midway between the soles at t = 0 with x
-// along the initial heading, darwin-walk's walk frame starts midway between the feet, x forward (the
-// 1 mm between ankle axis and sole centre is below anything measured here).
-double rms_from_true_cop(const WalkRun& run, const std::string& x_col, const std::string& y_col, long* samples = nullptr) {
+double rms_from_true_cop(const WalkRun& run, const std::string& x_col, const std::string& y_col, Frame frame = Frame::Common,
+                         long* samples = nullptr) {
   const auto &tr = run.controller.col("t_run"), &cx = run.controller.col(x_col), &cy = run.controller.col(y_col);
   const auto& phase = run.controller.col("phase");
   const auto &tt = run.truth.col("t"), &px = run.truth.col("cop_x"), &py = run.truth.col("cop_y");
   const auto &fl = run.truth.col("force_l"), &fr = run.truth.col("force_r");
   if (tr.empty() || tt.empty()) return NAN;
-  double sum = 0;
-  long n = 0;
-  for (std::size_t k = 0; k < tr.size(); ++k) {
-    if (phase[k] == 0) continue;  // standing
-    // The ground-truth row written after this period's BULK_READ.
-    const auto at = std::lower_bound(tt.begin(), tt.end(), tr[k] + 0.01 - 1e-6) - tt.begin();
-    const std::size_t i = std::min<std::size_t>(static_cast<std::size_t>(at), tt.size() - 1);
-    if (std::isnan(px[i]) || fl[i] + fr[i] < 1.0) continue;  // no CoP without ground contact
-    sum += std::pow(px[i] - cx[k], 2) + std::pow(py[i] - cy[k], 2);
-    ++n;
-  }
-  if (samples) *samples = n;
-  return n ? std::sqrt(sum / static_cast<double>(n)) : NAN;
-}
-
-double cop_vs_zmp_reference_rms(const WalkRun& run) { return rms_from_true_cop(run, "zmp_ref_x", "zmp_ref_y"); }
-
-// The same comparison relative to the feet, free of the drift between where the robot is and where the
-// plan thinks it is: in single support (one foot carries > 95 % of the load), the true CoP in the
-// actual stance sole's frame (ground truth sole_*) against the logged point in the planned stance
-// sole's frame (darwin-walk's foot_*). RMS distance (m) over those periods.
-double foot_relative_rms(const WalkRun& run, const std::string& x_col, const std::string& y_col, long* samples = nullptr) {
-  const auto &tr = run.controller.col("t_run"), &cx = run.controller.col(x_col), &cy = run.controller.col(y_col);
-  const auto& phase = run.controller.col("phase");
-  const auto &tt = run.truth.col("t"), &px = run.truth.col("cop_x"), &py = run.truth.col("cop_y");
-  const auto &fl = run.truth.col("force_l"), &fr = run.truth.col("force_r");
-  if (tr.empty() || tt.empty()) return NAN;
-  // In a frame at (x, y) with heading yaw.
+  // A point in the frame at (x, y) with heading yaw.
   auto in_frame = [](double px_, double py_, double x, double y, double yaw) {
     const double dx = px_ - x, dy = py_ - y;
     return std::pair{std::cos(yaw) * dx + std::sin(yaw) * dy, -std::sin(yaw) * dx + std::cos(yaw) * dy};
@@ -150,21 +87,30 @@ double foot_relative_rms(const WalkRun& run, const std::string& x_col, const std
   double sum = 0;
   long n = 0;
   for (std::size_t k = 0; k < tr.size(); ++k) {
-    if (phase[k] == 0) continue;
+    if (phase[k] == 0) continue;  // standing
+    // The ground-truth row written after this period's BULK_READ.
     const auto at = std::lower_bound(tt.begin(), tt.end(), tr[k] + 0.01 - 1e-6) - tt.begin();
     const std::size_t i = std::min<std::size_t>(static_cast<std::size_t>(at), tt.size() - 1);
     const double total = fl[i] + fr[i];
-    if (std::isnan(px[i]) || total < 1.0 || std::max(fl[i], fr[i]) < 0.95 * total) continue;
-    const std::string side = fl[i] > fr[i] ? "l" : "r";
-    const auto truth = in_frame(px[i], py[i], run.truth.col("sole_" + side + "x")[i], run.truth.col("sole_" + side + "y")[i],
-                                run.truth.col("sole_" + side + "yaw")[i]);
-    const auto plan = in_frame(cx[k], cy[k], run.controller.col("foot_" + side + "_x")[k],
-                               run.controller.col("foot_" + side + "_y")[k], run.controller.col("foot_" + side + "_yaw")[k]);
-    sum += std::pow(truth.first - plan.first, 2) + std::pow(truth.second - plan.second, 2);
+    if (std::isnan(px[i]) || total < 1.0) continue;  // no CoP without ground contact
+    std::pair<double, double> truth{px[i], py[i]}, logged{cx[k], cy[k]};
+    if (frame == Frame::StanceFoot) {
+      if (std::max(fl[i], fr[i]) < 0.95 * total) continue;
+      const std::string side = fl[i] > fr[i] ? "l" : "r";
+      truth = in_frame(px[i], py[i], run.truth.col("sole_" + side + "x")[i], run.truth.col("sole_" + side + "y")[i],
+                       run.truth.col("sole_" + side + "yaw")[i]);
+      logged = in_frame(cx[k], cy[k], run.controller.col("foot_" + side + "_x")[k], run.controller.col("foot_" + side + "_y")[k],
+                        run.controller.col("foot_" + side + "_yaw")[k]);
+    }
+    sum += std::pow(truth.first - logged.first, 2) + std::pow(truth.second - logged.second, 2);
     ++n;
   }
   if (samples) *samples = n;
   return n ? std::sqrt(sum / static_cast<double>(n)) : NAN;
+}
+
+double cop_vs_zmp_reference_rms(const WalkRun& run, Frame frame = Frame::Common) {
+  return rms_from_true_cop(run, "zmp_ref_x", "zmp_ref_y", frame);
 }
 
 void report(const char* name, const WalkRun& run) {
@@ -172,7 +118,7 @@ void report(const char* name, const WalkRun& run) {
   std::printf("[closed loop] %s: forward %.3f m, left %.3f m, heading %+.3f rad, CoP-vs-ZMP-ref RMS %.1f mm (common frame), "
               "%.1f mm relative to the stance foot (single support), exit %d\n%s",
               name, p.forward, p.left, p.heading, 1000 * cop_vs_zmp_reference_rms(run),
-              1000 * foot_relative_rms(run, "zmp_ref_x", "zmp_ref_y"), run.exit_code,
+              1000 * cop_vs_zmp_reference_rms(run, Frame::StanceFoot), run.exit_code,
               run.walk_stdout.c_str());
 }
 
@@ -280,7 +226,7 @@ TEST(ClosedLoop, FsrFeetGiveTheMeasuredZmp) {
   // Compared relative to the stance foot (the FSR cells sit on the planned feet, so the drift between
   // plan and robot is not the FSRs' error); the common-frame figure is printed beside it.
   long n = 0;
-  const double rms = foot_relative_rms(run, "zmp_meas_x", "zmp_meas_y", &n);
+  const double rms = rms_from_true_cop(run, "zmp_meas_x", "zmp_meas_y", Frame::StanceFoot, &n);
   ASSERT_GT(n, 250);
   std::printf("[closed loop] FSR measured ZMP vs true CoP: RMS %.1f mm relative to the stance foot over %ld single-support "
               "periods (%.1f mm in the common frame)\n", 1000 * rms, n, 1000 * rms_from_true_cop(run, "zmp_meas_x", "zmp_meas_y"));

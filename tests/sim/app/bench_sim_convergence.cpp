@@ -24,70 +24,24 @@
 #include <unordered_map>
 
 #include "sim_process.hpp"
+#include "truth_table.hpp"
 
 namespace {
 
 using darwin::sim::apptest::Clock;
 using darwin::sim::apptest::Process;
 using darwin::sim::apptest::SimProcess;
+using darwin::sim::apptest::Table;
+using darwin::sim::apptest::Progress;
+using darwin::sim::apptest::progress;
+using darwin::sim::apptest::fell;
+using darwin::sim::apptest::read_csv;
 using namespace std::chrono_literals;
 
 // Acceptance bounds of a setting against the reference.
 constexpr double kMaxDistancePct = 2.0, kMaxHeadingRad = 0.05, kMaxCopMm = 5.0;
 
 // ---- ground truth -----------------------------------------------------------------------------
-
-// A CSV file as numeric columns by name (non-numeric cells read as NaN); as in closed_loop_test.cpp.
-struct Table {
-  std::map<std::string, std::vector<double>> columns;
-  std::size_t rows = 0;
-  const std::vector<double>& col(const std::string& name) const {
-    const auto it = columns.find(name);
-    if (it == columns.end()) throw std::runtime_error("ground truth has no column " + name);
-    return it->second;
-  }
-};
-
-Table read_csv(const std::filesystem::path& path) {
-  Table t;
-  std::ifstream in(path);
-  std::string line;
-  if (!std::getline(in, line)) return t;
-  std::vector<std::string> names;
-  std::stringstream hs(line);
-  for (std::string n; std::getline(hs, n, ',');) names.push_back(n);
-  while (std::getline(in, line)) {
-    std::stringstream ls(line);
-    std::size_t i = 0;
-    for (std::string cell; i < names.size(); ++i) {
-      if (!std::getline(ls, cell, ',')) cell.clear();
-      char* end = nullptr;
-      const double v = std::strtod(cell.c_str(), &end);
-      t.columns[names[i]].push_back(end != cell.c_str() ? v : std::nan(""));
-    }
-    ++t.rows;
-  }
-  return t;
-}
-
-// Trunk displacement between the first and last rows in the initial heading frame, heading unwrapped.
-struct Progress {
-  double forward = NAN, left = NAN, heading = NAN;
-};
-Progress progress(const Table& truth) {
-  const auto &x = truth.col("base_x"), &y = truth.col("base_y"), &yaw = truth.col("yaw");
-  if (x.empty()) return {};
-  const double dx = x.back() - x.front(), dy = y.back() - y.front(), y0 = yaw.front();
-  double turned = 0;
-  for (std::size_t i = 1; i < yaw.size(); ++i) turned += std::remainder(yaw[i] - yaw[i - 1], 2 * std::numbers::pi);
-  return {std::cos(y0) * dx + std::sin(y0) * dy, -std::sin(y0) * dx + std::cos(y0) * dy, turned};
-}
-
-bool fell(const Table& truth) {
-  for (double f : truth.col("fallen"))
-    if (f == 1.0) return true;
-  return false;
-}
 
 // Row pairs (run, reference) with the same t. Both logs have one row per 10 ms control period, but a
 // run that fell or stopped early is shorter, so pair by time rather than by index.
