@@ -157,15 +157,20 @@ int run(const SimOptions& opt) {
     std::cerr << "darwin-sim: serving on " << opt.serial_device << " @ " << opt.serial_baud << " bit/s\n";
   }
   int code = 0;
+  Server::LockstepSpan span;
   {
     Server server(io, *bus, fd, pty.get(), opt, on_step);
     code = server.run();
+    span = server.lockstep_span();
   }
 #ifdef DARWIN_SIM_HAVE_ODE
   if (ode_plant && ode_plant->step_count() > 0)
     std::cerr << "darwin-sim: physics: " << ode_plant->step_count() << " steps, "
               << 1e6 * ode_plant->physics_wall_s() / static_cast<double>(ode_plant->step_count()) << " us per step\n";
 #endif
+  if (span.periods > 0)
+    std::cerr << "darwin-sim: lockstep: " << span.periods << " periods, " << 1e6 * span.wall_s / static_cast<double>(span.periods)
+              << " us wall per period (first to last BULK_READ)\n";
   if (pty) pty->remove_link();
   if (opt.pty_path.empty()) ::close(fd);
   return code;

@@ -57,6 +57,12 @@ int Server::run() {
   return exit_code_;
 }
 
+Server::LockstepSpan Server::lockstep_span() const {
+  if (!first_period_ || !last_period_) return {};
+  return {last_period_->second - first_period_->second,
+          std::chrono::duration<double>(last_period_->first - first_period_->first).count()};
+}
+
 void Server::stop(int code) {
   if (stopped_) return;
   stopped_ = true;
@@ -111,7 +117,12 @@ void Server::feed(const std::uint8_t* data, std::size_t n) {
   const BusTime t = now();
   bus_.receive(std::span<const std::uint8_t>(data, n), t, out_);
   deliver(out_, t);
-  if (bus_.stats().plant_steps != seen_steps_) after_steps();
+  if (bus_.stats().plant_steps != seen_steps_) {
+    // Only a lockstep BULK_READ steps the plant from here.
+    if (!first_period_) first_period_.emplace(t, seen_steps_);
+    last_period_.emplace(t, seen_steps_);
+    after_steps();
+  }
   if (!pty_ && bus_.host_bps() != serial_bps_) apply_host_baud();
 }
 

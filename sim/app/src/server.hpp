@@ -12,6 +12,7 @@
 #include <deque>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 
 #include "darwin/sim/bus/bus.hpp"
@@ -30,6 +31,14 @@ class Server {
 
   // Runs until SIGINT/SIGTERM (exit 0), a fatal I/O error (1) or on_plant_step's code.
   int run();
+
+  // Lockstep: wall-clock time between the first and the last BULK_READ that advanced the plant, and
+  // the periods in between (darwin-sim's exit line: what a lockstep period costs, physics included).
+  struct LockstepSpan {
+    std::uint64_t periods = 0;
+    double wall_s = 0;
+  };
+  LockstepSpan lockstep_span() const;
 
  private:
   static BusTime now();
@@ -67,6 +76,7 @@ class Server {
   std::multimap<BusTime, protocols::Bytes> pending_;
   std::deque<std::uint8_t> backlog_;
   std::uint64_t seen_steps_ = 0;
+  std::optional<std::pair<BusTime, std::uint64_t>> first_period_, last_period_;  // arrival, steps before
   std::chrono::steady_clock::time_point last_tick_;
   std::uint32_t serial_bps_ = 0;
   int exit_code_ = 0;

@@ -22,13 +22,14 @@ target_link_libraries(bench_sim_bus PRIVATE darwin_protocols Threads::Threads)
 target_compile_definitions(bench_sim_bus PRIVATE DARWIN_SIM_EXE="$<TARGET_FILE:darwin-sim>")
 add_dependencies(bench_sim_bus darwin-sim)
 
-# Real-time factor of the ODE plant alone and of darwin-sim in lockstep serving a client that does one
-# SYNC_WRITE + BULK_READ per period (not a ctest test).
-if(TARGET darwin_sim_ode)
+# Real-time factor of the ODE plant alone, of darwin-sim in lockstep serving a client that does one
+# SYNC_WRITE + BULK_READ per period, and of the darwin-walk closed loop (not a ctest test).
+if(TARGET darwin_sim_ode AND TARGET darwin-walk)
   add_executable(bench_sim_lockstep bench_sim_lockstep.cpp)
   target_link_libraries(bench_sim_lockstep PRIVATE darwin_sim_ode darwin_hil darwin_protocols Threads::Threads)
-  target_compile_definitions(bench_sim_lockstep PRIVATE DARWIN_SIM_EXE="$<TARGET_FILE:darwin-sim>")
-  add_dependencies(bench_sim_lockstep darwin-sim)
+  target_compile_definitions(bench_sim_lockstep PRIVATE DARWIN_SIM_EXE="$<TARGET_FILE:darwin-sim>"
+                                                        DARWIN_WALK_EXE="$<TARGET_FILE:darwin-walk>")
+  add_dependencies(bench_sim_lockstep darwin-sim darwin-walk)
 endif()
 
 # Closed-loop convergence study of the ODE solver settings: darwin-walk walking darwin-sim at a ladder of

@@ -10,6 +10,7 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -90,6 +91,17 @@ class Process {
     while (running()) {
       if (Clock::now() > end) return -1;
       std::this_thread::sleep_for(2ms);
+    }
+    if (WIFEXITED(status_)) return WEXITSTATUS(status_);
+    if (WIFSIGNALED(status_)) return 128 + WTERMSIG(status_);
+    return -2;
+  }
+  // Blocks in waitpid until exit (no polling granularity: for timing a run); returns as wait() does.
+  int wait_blocking() {
+    if (!exited_) {
+      while (::waitpid(pid_, &status_, 0) < 0 && errno == EINTR) {
+      }
+      exited_ = true;
     }
     if (WIFEXITED(status_)) return WEXITSTATUS(status_);
     if (WIFSIGNALED(status_)) return 128 + WTERMSIG(status_);
