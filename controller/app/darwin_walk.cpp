@@ -7,6 +7,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <functional>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -161,7 +162,7 @@ int main(int argc, char** argv) {
   cli.add_option("--config", config_path, "YAML configuration (see assets/controller/default.yaml)")->check(CLI::ExistingFile);
   cli.add_option("--walk", walk_args, "walk command VX,VY,WZ[@SECONDS] (m/s, m/s, rad/s); repeat for a sequence");
   cli.add_option("--duration", duration, "seconds for a --walk without @SECONDS (default 10)")->check(CLI::PositiveNumber);
-  cli.add_option("--log", log_path, "controller CSV log, flushed every tick");
+  cli.add_option("--log", log_path, "controller CSV log, one row per tick, flushed as it goes");
   cli.add_option("--clock", clock_name, "realtime (default; absolute-time sleeps) or lockstep (free-running, for darwin-sim --clock lockstep)")
       ->check(CLI::IsMember({"realtime", "lockstep"}));
   cli.add_option("--timeout-margin-ms", timeout_margin_ms,
@@ -240,15 +241,17 @@ int main(int argc, char** argv) {
   int bus_failures = 0, overruns = 0, clamped_total = 0;
   std::string bus_error;
 
-  // One period on the bus: write the pose, read the sensors, keep the estimator current.
+  // Work done while the robot answers (set for the walk below: the previous tick's log row).
+  std::function<void()> while_waiting;
+  // One period on the bus: write the pose and read the sensors in one exchange (the SYNC_WRITE and
+  // the BULK_READ leave in one write), keep the estimator current.
   auto exchange = [&](const std::array<double, io::kJoints>& pose) -> bool {
     int clamped = 0;
-    auto w = robot.write(make_targets(cfg, pose), &clamped);
+    auto r = robot.exchange(make_targets(cfg, pose), state, &clamped, while_waiting);
     clamped_total += clamped;
-    auto r = robot.read(state);
-    if (!w.ok() || !r.ok()) {
-      bus_error = !w.ok() ? w.message : r.message;
-      if (w.status == io::HwStatus::LinkLost || r.status == io::HwStatus::LinkLost) {
+    if (!r.ok()) {
+      bus_error = r.message;
+      if (r.status == io::HwStatus::LinkLost) {
         bus_failures = 1;  // the port is gone: waiting for more periods cannot help
         return false;
       }
@@ -290,6 +293,19 @@ int main(int argc, char** argv) {
   double walked = 0;  // controller time from the first walking tick to the last one sent
   std::vector<double> row;  // one log row, reused: no allocation per tick once warm
   row.reserve(columns.size());
+  // A tick's row is written (and flushed) during the next tick's exchange, while the robot answers,
+  // instead of between the answer and the next command; the last one right after the loop.
+  bool row_pending = false;
+  auto write_pending_row = [&] {
+    if (!row_pending) return;
+    row_pending = false;
+    if (!run_log.row(row)) {
+      std::fprintf(stderr, "darwin-walk: %s; stopping the walk\n", run_log.error().c_str());
+      run_log.close();
+      if (exit_code == kExitOk) exit_code = kExitUsage, exit_reason = "log write failed";
+    }
+  };
+  while_waiting = write_pending_row;
   for (long k = 0;; ++k) {
     const double t = static_cast<double>(k) * T;
     walked = t + T;
@@ -356,11 +372,7 @@ int main(int argc, char** argv) {
       row.insert(row.end(), state.load_fraction.begin() + 6, state.load_fraction.begin() + 18);
       for (const FootState* f : {&out.left_foot, &out.right_foot})
         row.insert(row.end(), {f->position.x(), f->position.y(), f->position.z(), f->yaw});
-      if (!run_log.row(row)) {
-        std::fprintf(stderr, "darwin-walk: %s; stopping the walk\n", run_log.error().c_str());
-        run_log.close();
-        if (exit_code == kExitOk) exit_code = kExitUsage, exit_reason = "log write failed";
-      }
+      row_pending = true;
     }
     if (trunk.initialised() && trunk.tilt() > cfg.fall_tilt_rad && exit_code == kExitOk) {
       exit_code = kExitFell;
@@ -373,6 +385,7 @@ int main(int argc, char** argv) {
       break;
     }
   }
+  write_pending_row();
   // Safe state: hold the last (standing) pose with torque on; a fallen robot is released instead.
   if (exit_code == kExitFell) robot.release();
 

@@ -221,21 +221,21 @@ TxResult invalid(std::uint8_t id, std::uint8_t instruction, std::string why) {
 }
 }  // namespace
 
-// Flushes input and writes tx_. Returns false (with result filled) on a link failure.
-bool BusMaster::send(TxResult& result) {
-  if (auto r = link_.discard_input(); !r.ok()) {
+// Flushes input and writes tx_. Returns false (with result, and `also` if given, filled) on a link
+// failure.
+bool BusMaster::send(TxResult& result, TxResult* also) {
+  auto failed = [&](const LinkResult& r) {
     link_failed(result, r);
+    if (also) link_failed(*also, r);  // as the separate transaction would have failed too
     return false;
-  }
+  };
+  if (auto r = link_.discard_input(); !r.ok()) return failed(r);
   parser_.reset();
   const double rate = link_.baud() ? link_.baud() : 1e6;
   const auto write_timeout =
       microseconds(static_cast<std::int64_t>(tx_.size() * config_.timing.bits_per_byte / rate * 1e6 * 4)) +
       config_.write_margin;
-  if (auto r = link_.write_all(tx_, write_timeout); !r.ok()) {
-    link_failed(result, r);
-    return false;
-  }
+  if (auto r = link_.write_all(tx_, write_timeout); !r.ok()) return failed(r);
   return true;
 }
 
@@ -559,14 +559,11 @@ void BusMaster::run_bulk(BulkRead& plan, TxResult& result, Clock::time_point dea
   result.error = f.error;
 }
 
-TxResult BusMaster::bulk_read(BulkRead& plan) {
-  const auto instr = code(proto::Instruction::BulkRead);
-  if (!plan.valid()) return invalid(proto::kBroadcastId, instr, "BULK_READ needs at least one valid entry");
-  std::lock_guard lock(tx_mutex_);
-  const auto start = Clock::now();
+// Resets the plan's entries, counts the transaction and sets the deadline (caller holds tx_mutex_).
+TxResult BusMaster::begin_bulk(BulkRead& plan) {
   TxResult result;
   result.id = proto::kBroadcastId;
-  result.instruction = instr;
+  result.instruction = code(proto::Instruction::BulkRead);
   result.attempts = 1;
   result.expected = static_cast<std::uint16_t>(plan.entries_.size());
   for (auto& e : plan.entries_) {
@@ -575,17 +572,15 @@ TxResult BusMaster::bulk_read(BulkRead& plan) {
   }
   plan.first_failed_ = -1;
   result.timeout = timeout_for(plan.request_.size(), plan.expected_rx_, plan.entries_.size());
-  {
-    std::lock_guard slock(stats_mutex_);
-    ++bus_.transactions;
-    ++bus_.bulk_reads;
-    for (const auto& e : plan.entries_) ++stats_[e.request.id].sent;
-  }
-  // send() writes tx_; swap the prepared request in without allocating.
-  tx_.swap(plan.request_);
-  const auto t0 = Clock::now();
-  const bool sent = send(result);
-  tx_.swap(plan.request_);
+  std::lock_guard slock(stats_mutex_);
+  ++bus_.transactions;
+  ++bus_.bulk_reads;
+  for (const auto& e : plan.entries_) ++stats_[e.request.id].sent;
+  return result;
+}
+
+// Collects the replies of a request sent at t0 (or marks every entry silent if it was not sent).
+void BusMaster::end_bulk(BulkRead& plan, TxResult& result, bool sent, Clock::time_point t0, Clock::time_point start) {
   if (sent) {
     run_bulk(plan, result, t0 + result.timeout);
   } else {
@@ -594,6 +589,63 @@ TxResult BusMaster::bulk_read(BulkRead& plan) {
     plan.first_failed_ = 0;
   }
   result.elapsed = std::chrono::duration_cast<microseconds>(Clock::now() - start);
+}
+
+TxResult BusMaster::bulk_read(BulkRead& plan) {
+  const auto instr = code(proto::Instruction::BulkRead);
+  if (!plan.valid()) return invalid(proto::kBroadcastId, instr, "BULK_READ needs at least one valid entry");
+  std::lock_guard lock(tx_mutex_);
+  const auto start = Clock::now();
+  TxResult result = begin_bulk(plan);
+  // send() writes tx_; swap the prepared request in without allocating.
+  tx_.swap(plan.request_);
+  const auto t0 = Clock::now();
+  const bool sent = send(result);
+  tx_.swap(plan.request_);
+  end_bulk(plan, result, sent, t0, start);
+  return result;
+}
+
+TxResult BusMaster::sync_write_bulk_read(std::uint8_t address, std::uint8_t bytes_per_device,
+                                         std::span<const std::uint8_t> ids, std::span<const std::uint8_t> data,
+                                         BulkRead& plan, TxResult& sync_result,
+                                         const std::function<void()>& while_waiting) {
+  if (!plan.valid()) {  // nothing to send together: exactly the two separate calls
+    sync_result = sync_write(address, bytes_per_device, ids, data);
+    if (while_waiting) while_waiting();
+    return bulk_read(plan);
+  }
+  const auto sync_instr = code(proto::Instruction::SyncWrite);
+  std::lock_guard lock(tx_mutex_);
+  const auto start = Clock::now();
+  tx_.clear();
+  bool with_sync = true;
+  if (const auto st = proto::encode_sync_write(tx_, address, bytes_per_device, ids, data); st != proto::EncodeStatus::Ok) {
+    sync_result = invalid(proto::kBroadcastId, sync_instr, proto::to_string(st));  // only the BULK_READ goes out
+    tx_.clear();
+    with_sync = false;
+  } else {
+    // What sync_write() + broadcast() count and report.
+    sync_result = TxResult{};
+    sync_result.id = proto::kBroadcastId;
+    sync_result.instruction = sync_instr;
+    sync_result.attempts = 1;
+    std::lock_guard slock(stats_mutex_);
+    for (auto id : ids) ++stats_[id].sent;
+    ++bus_.transactions;
+    ++bus_.broadcasts;
+    ++stats_[proto::kBroadcastId].sent;
+  }
+  TxResult result = begin_bulk(plan);
+  tx_.insert(tx_.end(), plan.request_.begin(), plan.request_.end());  // within tx_'s reserved capacity
+  const auto t0 = Clock::now();
+  const bool sent = send(result, with_sync ? &sync_result : nullptr);
+  if (with_sync) {
+    if (sent) sync_result.status = TxStatus::Ok;
+    sync_result.elapsed = std::chrono::duration_cast<microseconds>(Clock::now() - start);
+  }
+  if (while_waiting) while_waiting();
+  end_bulk(plan, result, sent, t0, start);
   return result;
 }
 

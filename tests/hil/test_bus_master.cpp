@@ -1,6 +1,7 @@
 // BusMaster against a scripted peer on a real pty.
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <gtest/gtest.h>
 #include <thread>
 #include <vector>
@@ -434,6 +435,71 @@ TEST_F(BusMasterTest, BulkReadCorruptEntry) {
   EXPECT_EQ(bus.device_stats(1).corrupt, 1u);
 }
 
+// The per-period exchange of darwin-walk: the same packets, results and statistics as sync_write()
+// followed by bulk_read(), in one link write.
+TEST_F(BusMasterTest, SyncWriteBulkReadIsTheTwoCallsInOneWrite) {
+  peer.add_cm730();
+  for (std::uint8_t id = 1; id <= 3; ++id) peer.add_mx28(id);
+  const std::uint8_t ids[3] = {1, 2, 3};
+  std::uint8_t data[3 * 2];
+  for (int i = 0; i < 3; ++i) proto::write_word(data + 2 * i, static_cast<std::uint16_t>(1500 + i));
+  BulkRead plan(darwin_entries({1, 2, 3}));
+
+  auto separate = make();
+  ASSERT_TRUE(separate.sync_write(proto::mx28::kGoalPosition, 2, ids, data).ok());
+  ASSERT_TRUE(separate.bulk_read(plan).ok());
+  ASSERT_TRUE(peer.wait_for_requests(2, 1s));
+  const auto expected = peer.requests();
+  peer.clear_requests();
+  for (int i = 0; i < 3; ++i) proto::write_word(data + 2 * i, 0);  // reset the goals through the same path
+  ASSERT_TRUE(separate.sync_write(proto::mx28::kGoalPosition, 2, ids, data).ok());
+  ASSERT_TRUE(peer.wait_for_requests(1, 1s));
+  peer.clear_requests();
+  for (int i = 0; i < 3; ++i) proto::write_word(data + 2 * i, static_cast<std::uint16_t>(1500 + i));
+
+  auto combined = make();
+  darwin::hil::TxResult w;
+  int waited = 0;
+  std::size_t requests_seen_while_waiting = 0;
+  const std::function<void()> while_waiting = [&] {
+    ++waited;
+    peer.wait_for_requests(2, 1s);  // the request is out before the caller's work runs
+    requests_seen_while_waiting = peer.request_count();
+  };
+  auto r = combined.sync_write_bulk_read(proto::mx28::kGoalPosition, 2, ids, data, plan, w, while_waiting);
+  ASSERT_TRUE(w.ok()) << w.message();
+  ASSERT_TRUE(r.ok()) << r.message();
+  EXPECT_EQ(waited, 1);
+  EXPECT_EQ(requests_seen_while_waiting, 2u);
+  EXPECT_EQ(peer.requests(), expected);
+  EXPECT_EQ(w.id, proto::kBroadcastId);
+  EXPECT_EQ(w.instruction, static_cast<std::uint8_t>(proto::Instruction::SyncWrite));
+  EXPECT_EQ(r.answered, 4);
+  for (std::uint8_t id = 1; id <= 3; ++id) {
+    std::uint16_t position = 0;
+    EXPECT_EQ(proto::read_word(&peer.table(id)[proto::mx28::kGoalPosition]), 1500 + id - 1);
+    EXPECT_TRUE(plan.word(id, proto::mx28::kPresentPosition, position));
+  }
+  const auto a = separate.bus_stats(), b = combined.bus_stats();
+  EXPECT_EQ(b.transactions, 2u);
+  EXPECT_EQ(b.broadcasts, 1u);
+  EXPECT_EQ(b.bulk_reads, 1u);
+  EXPECT_EQ(b.rx_bytes, a.rx_bytes);  // one bulk read each
+  for (std::uint8_t id : {std::uint8_t{1}, std::uint8_t{200}, proto::kBroadcastId}) {
+    EXPECT_EQ(combined.device_stats(id).answered, separate.device_stats(id).answered) << int(id);
+  }
+  EXPECT_EQ(combined.device_stats(1).sent, 2u);  // its SYNC_WRITE slice and its bulk entry
+  EXPECT_EQ(combined.device_stats(proto::kBroadcastId).sent, 1u);
+
+  // A SYNC_WRITE that cannot be encoded is refused; the BULK_READ still goes out alone.
+  peer.clear_requests();
+  r = combined.sync_write_bulk_read(proto::mx28::kGoalPosition, 2, ids, std::span(data).first(5), plan, w);
+  EXPECT_EQ(w.status, TxStatus::InvalidArgument);
+  EXPECT_TRUE(r.ok()) << r.message();
+  ASSERT_TRUE(peer.wait_for_requests(1, 1s));
+  EXPECT_EQ(peer.requests()[0], Bytes(plan.request_bytes().begin(), plan.request_bytes().end()));
+}
+
 TEST_F(BusMasterTest, CyclicTrafficDoesNotAllocateAfterWarmUp) {
   peer.add_cm730();
   for (std::uint8_t id = 1; id <= 4; ++id) peer.add_mx28(id);
@@ -451,6 +517,9 @@ TEST_F(BusMasterTest, CyclicTrafficDoesNotAllocateAfterWarmUp) {
     for (int i = 0; i < 10; ++i) {
       bus.sync_write(proto::mx28::kSyncWriteStart, proto::mx28::kSyncWriteLength, ids, goals);
       if (!bus.bulk_read(plan).ok()) ++allocations;  // (a failure would show up below anyway)
+      darwin::hil::TxResult w;
+      if (!bus.sync_write_bulk_read(proto::mx28::kSyncWriteStart, proto::mx28::kSyncWriteLength, ids, goals, plan, w).ok())
+        ++allocations;
       std::uint16_t v;
       bus.read_word(1, proto::mx28::kPresentPosition, v);
     }
@@ -503,6 +572,13 @@ TEST_F(BusMasterTest, VanishedDeviceMidSessionIsALinkErrorNotAHang) {
   EXPECT_EQ(r.attempts, 1);  // link errors are not retried
   BulkRead plan(darwin_entries({1}));
   EXPECT_EQ(bus.bulk_read(plan).status, TxStatus::LinkError);
+  const auto errors = bus.bus_stats().link_errors;
+  const std::uint8_t ids[1] = {1};
+  const std::uint8_t goal[2] = {0, 8};
+  darwin::hil::TxResult w;
+  EXPECT_EQ(bus.sync_write_bulk_read(proto::mx28::kGoalPosition, 2, ids, goal, plan, w).status, TxStatus::LinkError);
+  EXPECT_EQ(w.status, TxStatus::LinkError);  // both, as the two separate calls would report
+  EXPECT_EQ(bus.bus_stats().link_errors, errors + 2);
   EXPECT_LT(std::chrono::steady_clock::now() - t0, 1s);
   EXPECT_GE(bus.bus_stats().link_errors, 2u);
 }

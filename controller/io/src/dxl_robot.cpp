@@ -69,8 +69,7 @@ HwResult DxlRobot::connect() {
   return {};
 }
 
-HwResult DxlRobot::write(const JointTargets& targets, int* clamped) {
-  if (!connected_) return {HwStatus::NotConnected, "write before connect"};
+int DxlRobot::encode_goals(const JointTargets& targets) {
   int n_clamped = 0;
   for (int k = 0; k < servo_count_; ++k) {
     const int i = ids_[k] - 1;
@@ -85,6 +84,12 @@ HwResult DxlRobot::write(const JointTargets& targets, int* clamped) {
     s[p::mx28::kReserved29 - p::mx28::kSyncWriteStart] = 0;
     p::write_word(s + (p::mx28::kGoalPosition - p::mx28::kSyncWriteStart), limited);
   }
+  return n_clamped;
+}
+
+HwResult DxlRobot::write(const JointTargets& targets, int* clamped) {
+  if (!connected_) return {HwStatus::NotConnected, "write before connect"};
+  const int n_clamped = encode_goals(targets);
   if (clamped) *clamped = n_clamped;
   const auto r = bus_.sync_write(p::mx28::kSyncWriteStart, p::mx28::kSyncWriteLength,
                                  std::span(ids_).first(servo_count_),
@@ -96,6 +101,32 @@ HwResult DxlRobot::write(const JointTargets& targets, int* clamped) {
 HwResult DxlRobot::read(RobotState& state) {
   if (!connected_) return {HwStatus::NotConnected, "read before connect"};
   const auto r = bus_.bulk_read(bulk_);
+  decode(state);
+  if (!r.ok()) return {failure_status(r), "BULK_READ: " + r.message()};
+  return {};
+}
+
+HwResult DxlRobot::exchange(const JointTargets& targets, RobotState& state, int* clamped,
+                            const std::function<void()>& while_waiting) {
+  if (!connected_) {
+    if (while_waiting) while_waiting();  // the caller's work is due either way
+    return {HwStatus::NotConnected, "write before connect"};
+  }
+  const int n_clamped = encode_goals(targets);
+  if (clamped) *clamped = n_clamped;
+  hil::TxResult w;
+  const auto r = bus_.sync_write_bulk_read(p::mx28::kSyncWriteStart, p::mx28::kSyncWriteLength,
+                                           std::span(ids_).first(servo_count_),
+                                           std::span(sync_data_).first(servo_count_ * p::mx28::kSyncWriteLength),
+                                           bulk_, w, while_waiting);
+  decode(state);
+  const bool lost = failure_status(w) == HwStatus::LinkLost || failure_status(r) == HwStatus::LinkLost;
+  if (!w.ok()) return {lost ? HwStatus::LinkLost : failure_status(w), "SYNC_WRITE failed: " + w.message()};
+  if (!r.ok()) return {failure_status(r), "BULK_READ: " + r.message()};
+  return {};
+}
+
+void DxlRobot::decode(RobotState& state) {
   state.devices_expected = static_cast<int>(bulk_.size());
   state.devices_answered = static_cast<int>(bulk_.answered_count());
 
@@ -139,9 +170,6 @@ HwResult DxlRobot::read(RobotState& state) {
   };
   read_foot(p::fsr::kRightFootId, fsr_present_[0], state.right_foot);
   read_foot(p::fsr::kLeftFootId, fsr_present_[1], state.left_foot);
-
-  if (!r.ok()) return {failure_status(r), "BULK_READ: " + r.message()};
-  return {};
 }
 
 HwResult DxlRobot::release() {

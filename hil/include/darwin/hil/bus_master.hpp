@@ -31,6 +31,7 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <mutex>
 #include <span>
 #include <string>
@@ -199,6 +200,16 @@ class BusMaster {
   // by the ID inside each packet, not by position. status: Ok if every entry answered; otherwise the
   // status of the first failed entry (Timeout / Corrupt) with id = that entry's ID.
   TxResult bulk_read(BulkRead& plan);
+  // sync_write() then bulk_read(plan) as one link write: the same bytes in the same order, but one
+  // input flush and one write() instead of two (on a pty every write wakes the far end through the
+  // kernel; on a serial adapter two quick writes leave the wire back to back anyway). `sync_result`
+  // gets what sync_write() would have returned; the BULK_READ's result is returned, its deadline as in
+  // bulk_read(). `while_waiting` (may be empty) runs once the request is out (or failed), before the
+  // replies are awaited: caller work that can overlap the devices' answer.
+  TxResult sync_write_bulk_read(std::uint8_t address, std::uint8_t bytes_per_device,
+                                std::span<const std::uint8_t> ids, std::span<const std::uint8_t> data,
+                                BulkRead& plan, TxResult& sync_result,
+                                const std::function<void()>& while_waiting = {});
 
   // Statistics are guarded by their own lock: readable from any thread at any time.
   DeviceStats device_stats(std::uint8_t id) const;
@@ -215,7 +226,10 @@ class BusMaster {
  private:
   TxResult unicast(std::uint8_t id, std::uint8_t instruction, std::span<std::uint8_t> out);
   TxResult broadcast(std::uint8_t id, std::uint8_t instruction);
-  bool send(TxResult& result);
+  bool send(TxResult& result, TxResult* also = nullptr);
+  TxResult begin_bulk(BulkRead& plan);
+  void end_bulk(BulkRead& plan, TxResult& result, bool sent, std::chrono::steady_clock::time_point t0,
+                std::chrono::steady_clock::time_point start);
   void wait_reply(TxResult& result, std::span<std::uint8_t> out,
                   std::chrono::steady_clock::time_point deadline);
   void run_bulk(BulkRead& plan, TxResult& result, std::chrono::steady_clock::time_point deadline);

@@ -14,6 +14,7 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "darwin/hil/bus_master.hpp"
@@ -93,12 +94,20 @@ class DxlRobot {
   // Goals are clamped to the servo's limits; `clamped` (if given) counts joints that were.
   HwResult write(const JointTargets& targets, int* clamped = nullptr);
   HwResult read(RobotState& state);
+  // write() then read() as one bus exchange: the SYNC_WRITE and the BULK_READ leave in one link write
+  // (hil::BusMaster::sync_write_bulk_read; same bytes). `while_waiting` (may be empty) runs while the
+  // devices answer. Returns the SYNC_WRITE's failure if it failed (LinkLost if either saw the link go),
+  // otherwise the BULK_READ's result; `state` is updated either way, as read() does.
+  HwResult exchange(const JointTargets& targets, RobotState& state, int* clamped = nullptr,
+                    const std::function<void()>& while_waiting = {});
   // Torque off on every servo (broadcast WRITE TORQUE_ENABLE = 0): the robot goes limp.
   HwResult release();
 
   hil::BusMaster& bus() { return bus_; }
 
  private:
+  int encode_goals(const JointTargets& targets);  // fills sync_data_; returns the number clamped
+  void decode(RobotState& state);                 // from bulk_
   hil::BusMaster& bus_;
   DxlRobotConfig config_;
   bool connected_ = false;
