@@ -13,7 +13,14 @@ bool status_allowed(std::uint8_t instruction, bool broadcast, std::uint8_t retur
   return return_level >= 2;
 }
 
-Device::Device(const p::ControlTable& table) : table_(&table) {}
+Device::Device(const p::ControlTable& table) : table_(&table) {
+  // Same answer as ControlTable::at: the first register (in table order) that holds the address.
+  for (std::size_t i = table.registers.size(); i-- > 0;) {
+    const p::Register& r = table.registers[i];
+    for (std::size_t a = r.address; a < static_cast<std::size_t>(r.address) + r.size && a < reg_index_.size(); ++a)
+      reg_index_[a] = static_cast<std::uint16_t>(i + 1);
+  }
+}
 
 std::uint16_t Device::peek_word(std::uint8_t address) const {
   return static_cast<std::uint16_t>(mem_[address] | (mem_[static_cast<std::uint8_t>(address + 1)] << 8));
@@ -29,7 +36,7 @@ std::uint8_t Device::validate_write(std::uint8_t address, std::span<const std::u
   const std::size_t end = static_cast<std::size_t>(address) + data.size();
   if (data.empty() || end > table_->length) return p::error_bit::kRange;
   for (std::size_t a = address; a < end;) {
-    const p::Register* reg = table_->at(static_cast<std::uint8_t>(a));
+    const p::Register* reg = register_at(static_cast<std::uint8_t>(a));
     if (!reg || reg->access != p::Access::ReadWrite) return p::error_bit::kRange;
     if (eeprom_locked && reg->area == p::Area::Eeprom) return p::error_bit::kRange;
     const std::size_t reg_end = static_cast<std::size_t>(reg->address) + reg->size;

@@ -401,5 +401,23 @@ TEST_F(BusTest, StartStateStandingForScenarios) {
   EXPECT_DOUBLE_EQ(plant.command(0).goal_position_rad, 0.0);
 }
 
+// The write validation's address -> register index answers what ControlTable::at answers, for every
+// address of every device table.
+struct RegisterProbe : Device {
+  using Device::Device;
+  using Device::register_at;
+  bool handle(const InstructionPacket&, StatusReply&) override { return false; }
+  bool handle_corrupt(const InstructionPacket&, StatusReply&) override { return false; }
+  bool bulk_read(std::uint8_t, std::uint8_t, StatusReply&) override { return false; }
+};
+
+TEST(DeviceRegisterIndex, SameAsTheControlTableLookup) {
+  for (const protocols::ControlTable* t : {&protocols::mx28_table(), &protocols::cm730_table(), &protocols::fsr_table()}) {
+    const RegisterProbe d(*t);
+    for (int a = 0; a < 256; ++a)
+      EXPECT_EQ(d.register_at(static_cast<std::uint8_t>(a)), t->at(static_cast<std::uint8_t>(a))) << t->device << " " << a;
+  }
+}
+
 }  // namespace
 }  // namespace darwin::sim::test

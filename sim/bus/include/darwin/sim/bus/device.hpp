@@ -100,8 +100,16 @@ class Device {
   // Every register with a default gets it (area filter optional).
   void load_defaults(bool eeprom, bool ram);
 
+  // table_->at(address) without its linear search (validate_write runs per byte range of every write).
+  const protocols::Register* register_at(std::uint8_t address) const {
+    return reg_index_[address] ? &table_->registers[reg_index_[address] - 1] : nullptr;
+  }
+
   const protocols::ControlTable* table_;
   std::array<std::uint8_t, 256> mem_{};
+
+ private:
+  std::array<std::uint16_t, 256> reg_index_{};  // 1 + index into table_->registers, 0 = no register
 };
 
 }  // namespace darwin::sim
