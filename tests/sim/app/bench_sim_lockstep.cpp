@@ -9,7 +9,8 @@
 //      the last BULK_READ (so start-up -- process spawn, ODE set-up, darwin-walk's 300 ms power-on
 //      settle and FSR probes -- is left out) and the physics part of it; the rest is bus, pty,
 //      controller and logs.
-// Rounds are interleaved and the best of each is reported (a shared machine only ever adds time).
+// Rounds are interleaved and the best of each is reported (part 3: the run with the least time besides
+// physics); a shared machine only ever adds time.
 // Prints the figures; asserts nothing (speed targets live here, not in unit tests).
 //   bench_sim_lockstep [rounds]
 #include <algorithm>
@@ -79,6 +80,7 @@ struct SimFigures {
   double physics_us_step = 0, wall_us_period = 0;
   long steps = 0, periods = 0;
   bool ok() const { return steps > 0 && periods > 0; }
+  double rest_us() const { return wall_us_period - 10.0 * physics_us_step; }  // per period, besides physics
 };
 SimFigures stop_sim(sim::apptest::SimProcess& sim) {
   sim.process().signal(SIGINT);
@@ -139,9 +141,11 @@ int main(int argc, char** argv) {
   if (!ideal_client.open(ideal_sim.link())) return 1;
 
   double best_plant = 1e9, best_bus = 1e9, best_ideal = 1e9;
-  SimFigures with_logs, no_logs;  // the fastest run of each
+  // Of each closed loop, the run with the least time besides physics: other load on the machine slows
+  // the physics and the rest independently, so the fastest run overall need not be the cleanest rest.
+  SimFigures with_logs, no_logs;
   auto keep_best = [](SimFigures& best, const SimFigures& f) {
-    if (f.ok() && (!best.ok() || f.wall_us_period < best.wall_us_period)) best = f;
+    if (f.ok() && (!best.ok() || f.rest_us() < best.rest_us())) best = f;
     return f.ok();
   };
   for (int round = 0; round < rounds; ++round) {
