@@ -1,6 +1,7 @@
 #include "darwin/sim/ode/ground_truth_log.hpp"
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 
@@ -26,30 +27,48 @@ GroundTruthLog::~GroundTruthLog() {
   if (file_) std::fclose(file_);
 }
 
+namespace {
+// Appends ",<value>" in fixed notation: std::to_chars gives exactly printf's "%.*f" (NaN as "nan"), at
+// a fraction of the cost of 80 fprintf calls per row.
+void append(std::string& row, double v, int decimals) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
+  row += ',';
+  row.append(buf, r.ec == std::errc() ? r.ptr : buf);
+}
+}  // namespace
+
 bool GroundTruthLog::write(const OdePlant& plant) {
   const GroundTruth g = plant.ground_truth();
   const double nan = std::nan("");
   const int L = static_cast<int>(Foot::Left), R = static_cast<int>(Foot::Right);
-  std::fprintf(file_, "%.4f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.4f,%.4f,%.4f,%.4f,%.4f,%.6f,%.6f,%.6f,%.6f,%d",
-               g.time_s, g.base_position.x(), g.base_position.y(), g.base_position.z(), g.roll, g.pitch, g.yaw, g.com.x(),
-               g.com.y(), g.com.z(), g.cop_valid ? g.cop.x() : nan, g.cop_valid ? g.cop.y() : nan, g.foot_force_n[L],
-               g.foot_force_n[R], g.push_force.x(), g.push_force.y(), g.push_force.z(),
-               g.foot_cop_valid[L] ? g.foot_cop[L].x() : nan, g.foot_cop_valid[L] ? g.foot_cop[L].y() : nan,
-               g.foot_cop_valid[R] ? g.foot_cop[R].x() : nan, g.foot_cop_valid[R] ? g.foot_cop[R].y() : nan,
-               g.fallen ? 1 : 0);
-  for (const int f : {L, R})
-    std::fprintf(file_, ",%.6f,%.6f,%.6f", g.sole_position[f].x(), g.sole_position[f].y(), g.sole_yaw[f]);
-  for (double q : g.joint_angles) std::fprintf(file_, ",%.6f", q);
-  for (double t : g.joint_torques) std::fprintf(file_, ",%.5f", t);
-  std::string ev;
-  const auto& events = plant.events();
-  for (; events_written_ < events.size(); ++events_written_) {
-    if (!ev.empty()) ev += ';';
-    ev += events[events_written_].kind;
+  std::string& row = row_;
+  row.clear();
+  append(row, g.time_s, 4);
+  for (double v : {g.base_position.x(), g.base_position.y(), g.base_position.z(), g.roll, g.pitch, g.yaw, g.com.x(),
+                   g.com.y(), g.com.z(), g.cop_valid ? g.cop.x() : nan, g.cop_valid ? g.cop.y() : nan})
+    append(row, v, 6);
+  for (double v : {g.foot_force_n[L], g.foot_force_n[R], g.push_force.x(), g.push_force.y(), g.push_force.z()}) append(row, v, 4);
+  for (const int f : {L, R}) {
+    append(row, g.foot_cop_valid[f] ? g.foot_cop[f].x() : nan, 6);
+    append(row, g.foot_cop_valid[f] ? g.foot_cop[f].y() : nan, 6);
   }
-  std::fprintf(file_, ",%s\n", ev.c_str());
+  row += g.fallen ? ",1" : ",0";
+  for (const int f : {L, R})
+    for (double v : {g.sole_position[f].x(), g.sole_position[f].y(), g.sole_yaw[f]}) append(row, v, 6);
+  for (double q : g.joint_angles) append(row, q, 6);
+  for (double t : g.joint_torques) append(row, t, 5);
+  row += ',';
+  const auto& events = plant.events();
+  for (bool first = true; events_written_ < events.size(); ++events_written_, first = false) {
+    if (!first) row += ';';
+    row += events[events_written_].kind;
+  }
+  row += '\n';
   ++rows_;
-  return std::fflush(file_) == 0 && !std::ferror(file_);
+  // row starts with the separator of the first column
+  return std::fwrite(row.data() + 1, 1, row.size() - 1, file_) == row.size() - 1 && std::fflush(file_) == 0 &&
+         !std::ferror(file_);
 }
 
 }  // namespace darwin::sim::ode
