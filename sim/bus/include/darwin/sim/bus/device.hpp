@@ -2,7 +2,7 @@
 // Base of every emulated bus device: a control table (from protocols/) held in RAM, plus the helpers
 // all three firmwares share (reply rules of §1.4, WRITE validation of §1.6). Each firmware's own rules
 // live in its subclass: Cm730 (cm730.hpp), DxlFirmware -> Mx28 / FsrBoard (dxl_firmware.hpp, mx28.hpp,
-// fsr.hpp). Reference: /work/shared/reference/dynamixel-cm730-mx28.md.
+// fsr.hpp). Reference: docs/dynamixel-cm730-mx28.md.
 #include <array>
 #include <chrono>
 #include <cstdint>
