@@ -335,8 +335,8 @@ TEST(Plant, GroundTruthLogWritesOneFlushedRowPerCall) {
   EXPECT_NE(header.find("q_HEAD_TILT"), std::string::npos);
   EXPECT_NE(header.find("tau_R_KNEE"), std::string::npos);
   const auto columns = std::count(header.begin(), header.end(), ',') + 1;
-  EXPECT_NE(header.find("sole_lx,sole_ly,sole_lyaw,sole_rx,sole_ry,sole_ryaw"), std::string::npos);
-  EXPECT_EQ(columns, 22 + 6 + 2 * kServoCount + 1);  // + sole poses, joint angles and servo torques
+  EXPECT_NE(header.find("sole_lx,sole_ly,sole_lz,sole_lyaw,sole_rx,sole_ry,sole_rz,sole_ryaw"), std::string::npos);
+  EXPECT_EQ(columns, 22 + 8 + 2 * kServoCount + 1);  // + sole poses, joint angles and servo torques
   int rows = 0;
   bool push_logged = false;
   while (std::getline(in, line)) {
