@@ -8,6 +8,7 @@
 #include <new>
 #include <vector>
 
+#include "darwin/controller/state_estimator.hpp"
 #include "darwin/controller/walking_pattern_generator.hpp"
 
 namespace {
@@ -44,4 +45,27 @@ TEST(PatternGenerator, TickDoesNotAllocate) {
   const long before = g_allocations.load();
   { std::vector<int> v(10); }
   EXPECT_GT(g_allocations.load(), before);  // the counter does count
+}
+
+TEST(StateEstimator, UpdateDoesNotAllocate) {
+  auto g = std::move(*WalkingPatternGenerator::create({}));
+  auto est = std::move(*StateEstimator::create({}));
+  EstimatorSensors s;
+  s.left = {true, {0.01, 0.0}, 10.0};
+  s.right = {true, {0.0, 0.0}, 10.0};
+  long worst = 0;
+  int failures = 0;
+  for (int k = 0; k < 500; ++k) {
+    const TickOutput o = g.tick({{0.1, 0.0, 0.1, true}, {}});
+    s.servo_angles = o.servo_angles;
+    s.specific_force = Eigen::Vector3d(0.3 * std::sin(k * 0.1), 0.2, 9.81);
+    s.angular_rate = Eigen::Vector3d(0.01, -0.02, 0.0);
+    s.left.force = 10.0 + 10.0 * std::sin(k * 0.05);  // FSR support switching on and off
+    const EstimatorPlan plan = plan_of(o);
+    const long before = g_allocations.load();
+    failures += est.update(s, plan) != EstimatorStatus::Ok;
+    worst = std::max(worst, g_allocations.load() - before);
+  }
+  EXPECT_EQ(worst, 0);
+  EXPECT_EQ(failures, 0);
 }
