@@ -66,6 +66,28 @@ balance:
   max_offset_deg: 8.6   # clamp per joint
   stance_only: false    # true: roll terms weighted by each foot's load share
 
+# Supervisory fuzzy controller (paper eq. 12; core/fuzzy_supervisor.hpp). Not wired into the walk yet.
+# Inputs: trunk acceleration a_x, a_y (m/s^2, walk frame, gravity removed); per axis the COM error
+# X = measured - planned [position, velocity, acceleration]. Three Gaussians per axis,
+# mu = exp(-((a - centre) / sigma)^2); rule (a_x term, a_y term) gets gain rule_scale * K, K the LQR
+# gain of the cart-table error dynamics (period T, jerk input) for q, r; u_s = sum w_j G_j X (m/s^3).
+# The default gait accelerates the COM up to 1.36 m/s^2 (lateral) / 1.25 (forward); the sole edge
+# holds ~2.5 m/s^2. Outer centres at +-3 put the zero/outer crossover at +-1.5 m/s^2, above walking.
+# Inputs beyond the outer centres are held at them.
+fuzzy:
+  x:
+    centre: [-3.0, 0.0, 3.0]    # negative, zero, positive (m/s^2), strictly increasing
+    sigma: [1.5, 1.5, 1.5]      # > 0 (m/s^2)
+  y:
+    centre: [-3.0, 0.0, 3.0]
+    sigma: [1.5, 1.5, 1.5]
+  rule_scale:                   # rows a_x negative/zero/positive, columns a_y negative/zero/positive
+    - [1.5, 1.0, 1.5]           # each >= 0; a scale > 0 must keep scale * K stabilising (~0.27..10.5)
+    - [1.0, 0.5, 1.0]           # half gain in normal walking
+    - [1.5, 1.0, 1.5]
+  q: [1.0, 0.0, 0.0]            # LQR weights on the error [position, velocity, acceleration]; q[0] > 0
+  r: 1.0e-6                     # weight on the correction jerk; gives K = [904.8, 185.6, 19.04]
+
 # Arms and head hold this pose (servo angles in degrees); the default is motion page 9 "walkready".
 # upper_body_deg: {R_SHOULDER_PITCH: -48.3, L_SHOULDER_PITCH: 41.3}
 

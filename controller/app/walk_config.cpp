@@ -174,6 +174,40 @@ std::string load_walk_config(const std::string& path, WalkConfig& c) {
                            }
                          }}});
        }},
+      {"fuzzy", [&](const YAML::Node& n, const std::string& k) {
+         auto& f = c.fuzzy;
+         // Three numbers, each checked against `lo` (strict: > lo, else >= lo).
+         auto triple = [](std::array<double, 3>& dst, double lo, bool strict, const char* what) {
+           return [&dst, lo, strict, what](const YAML::Node& v, const std::string& kk) {
+             if (!v.IsSequence() || v.size() != 3) throw ConfigError{kk + ": expected " + what + where(v)};
+             for (std::size_t i = 0; i < 3; ++i) {
+               const double x = number(v[i], kk);
+               if (strict ? !(x > lo) : !(x >= lo))
+                 throw ConfigError{kk + "[" + std::to_string(i) + "]: must be " + (strict ? "> " : ">= ") + std::to_string(lo) + where(v[i])};
+               dst[i] = x;
+             }
+           };
+         };
+         auto axis = [&](FuzzyMemberships& m) {
+           return [&m, &triple](const YAML::Node& v, const std::string& kk) {
+             section(v, kk, {{"centre", triple(m.centre, -INFINITY, true, "[negative, zero, positive] (m/s^2)")},
+                             {"sigma", triple(m.sigma, 0.0, true, "[negative, zero, positive] (m/s^2)")}});
+             if (!(m.centre[0] < m.centre[1] && m.centre[1] < m.centre[2]))
+               throw ConfigError{kk + ".centre: must be strictly increasing (negative < zero < positive)" + where(v)};
+           };
+         };
+         section(n, k, {{"x", axis(f.x)}, {"y", axis(f.y)},
+                        {"rule_scale", [&](const YAML::Node& v, const std::string& kk) {
+                           if (!v.IsSequence() || v.size() != 3) throw ConfigError{kk + ": expected 3 rows (a_x negative, zero, positive) of 3 scales (a_y)" + where(v)};
+                           for (std::size_t i = 0; i < 3; ++i) triple(f.rule_scale[i], 0.0, false, "3 scales (a_y negative, zero, positive)")(v[i], kk + "[" + std::to_string(i) + "]");
+                         }},
+                        {"q", triple(f.q, 0.0, false, "[position, velocity, acceleration] weights")},
+                        {"r", [&](const YAML::Node& v, const std::string& kk) {
+                           f.r = number(v, kk);
+                           if (!(f.r > 0)) throw ConfigError{kk + ": must be > 0" + where(v)};
+                         }}});
+         if (!(f.q[0] > 0)) throw ConfigError{k + ".q[0]: the position error weight must be > 0" + where(n)};
+       }},
       {"upper_body_deg", [&](const YAML::Node& n, const std::string& k) {
          if (!n.IsMap()) throw ConfigError{k + ": expected a mapping of joint name to degrees" + where(n)};
          for (const auto& kv : n) {
@@ -221,6 +255,7 @@ std::string load_walk_config(const std::string& path, WalkConfig& c) {
                          }}});
        }},
     });
+    c.fuzzy.model = g.preview.model;
   } catch (const ConfigError& e) {
     return path + ": " + e.message;
   } catch (const YAML::Exception& e) {
@@ -242,6 +277,7 @@ std::string validate(const WalkConfig& c) {
     if (c.leg_p(j) == 0) return "gains.leg_p must be > 0 (the legs would be limp)";
   if (auto e = darwin::controller::validate(c.compliance_params()); !e.empty()) return e;
   if (auto e = darwin::controller::validate(c.balance); !e.empty()) return e;
+  if (auto e = darwin::controller::validate(c.fuzzy); !e.empty()) return e;
   if (c.imu.gyro.dps_per_count <= 0) return "imu.gyro_dps_per_count must be positive";
   return {};
 }

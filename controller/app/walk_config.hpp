@@ -7,6 +7,7 @@
 
 #include "darwin/controller/balance.hpp"
 #include "darwin/controller/compliance.hpp"
+#include "darwin/controller/fuzzy_supervisor.hpp"
 #include "darwin/controller/io/dxl_robot.hpp"
 #include "fsr_zmp.hpp"
 #include "darwin/controller/walking_pattern_generator.hpp"
@@ -28,6 +29,9 @@ struct WalkConfig {
   ComplianceParams compliance;
   double stall_torque = 2.5;        // N m, MX-28 at 12 V (data sheet)
   BalanceParams balance;            // IMU tilt/rate feedback on the leg goals (core/balance.hpp)
+  // Supervisory fuzzy controller (core/fuzzy_supervisor.hpp); its model (T, z_c) follows `period`
+  // and `com_height`. Not wired into the walk yet.
+  FuzzySupervisorParams fuzzy;
   // Servo angles (rad, servo convention, index = ID - 1) held by the arms and head; legs ignored.
   std::array<double, io::kJoints> upper_body_pose_rad{};
   double startup_move_time = 2.0;   // s, glide from where the servos are to the standing pose

@@ -13,6 +13,7 @@ add_library(darwin_controller_core
   src/compliance.cpp
   src/balance.cpp
   src/state_estimator.cpp
+  src/fuzzy_supervisor.cpp
 )
 target_include_directories(darwin_controller_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(darwin_controller_core PUBLIC Eigen3::Eigen)

@@ -57,6 +57,18 @@ std::vector<std::pair<std::string, double>> flatten(const WalkConfig& c) {
   }
   add("balance.max_offset", b.max_offset);
   add("balance.stance_only", b.stance_only);
+  const auto& f = c.fuzzy;
+  for (const auto& [name, m] : {std::pair{"x", f.x}, {"y", f.y}})
+    for (int i = 0; i < 3; ++i) {
+      add(std::string("fuzzy.") + name + ".centre." + std::to_string(i), m.centre[i]);
+      add(std::string("fuzzy.") + name + ".sigma." + std::to_string(i), m.sigma[i]);
+    }
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) add("fuzzy.rule_scale." + std::to_string(i) + "." + std::to_string(j), f.rule_scale[i][j]);
+  for (int i = 0; i < 3; ++i) add("fuzzy.q." + std::to_string(i), f.q[i]);
+  add("fuzzy.r", f.r);
+  add("fuzzy.period", f.model.period);
+  add("fuzzy.com_height", f.model.com_height);
   for (int i = 0; i < 20; ++i) add("upper_body." + std::to_string(i + 1), c.upper_body_pose_rad[i]);
   add("imu.gyro_dps_per_count", c.imu.gyro.dps_per_count);
   add("imu.accel_z_sign", c.imu.accel_z_sign);
@@ -116,8 +128,43 @@ TEST(WalkConfig, BadFilesNameTheKeyAndLine) {
   EXPECT_NE(err.find("gains.leg_p"), std::string::npos) << err;
   err = darwin::controller::app::load_walk_config(temp_file("fsr: {cells_left_m: [[0, 0]]}\n"), c);
   EXPECT_NE(err.find("four [x, y]"), std::string::npos) << err;
+  err = darwin::controller::app::load_walk_config(temp_file("fuzzy:\n  x:\n    sigma: [1.5, 0.0, 1.5]\n"), c);
+  EXPECT_NE(err.find("fuzzy.x.sigma[1]: must be > 0"), std::string::npos) << err;
+  EXPECT_NE(err.find("line 3"), std::string::npos) << err;
+  err = darwin::controller::app::load_walk_config(temp_file("fuzzy:\n  y: {centre: [1, 0, 3]}\n"), c);
+  EXPECT_NE(err.find("fuzzy.y.centre: must be strictly increasing"), std::string::npos) << err;
+  err = darwin::controller::app::load_walk_config(temp_file("fuzzy:\n  rule_scale: [[1, 1, 1], [1, -1, 1], [1, 1, 1]]\n"), c);
+  EXPECT_NE(err.find("fuzzy.rule_scale[1][1]: must be >= 0"), std::string::npos) << err;
+  err = darwin::controller::app::load_walk_config(temp_file("fuzzy: {q: [0, 1, 1]}\n"), c);
+  EXPECT_NE(err.find("fuzzy.q[0]"), std::string::npos) << err;
+  err = darwin::controller::app::load_walk_config(temp_file("fuzzy: {r: 0}\n"), c);
+  EXPECT_NE(err.find("fuzzy.r: must be > 0"), std::string::npos) << err;
+  err = darwin::controller::app::load_walk_config(temp_file("fuzzy: {x: {centres: [1, 2, 3]}}\n"), c);
+  EXPECT_NE(err.find("unknown key 'fuzzy.x.centres'"), std::string::npos) << err;
   err = darwin::controller::app::load_walk_config(temp_file("step: [1, 2\n"), c);
   EXPECT_NE(err.find("YAML syntax error"), std::string::npos) << err;
   err = darwin::controller::app::load_walk_config("/nonexistent/walk.yaml", c);
   EXPECT_NE(err.find("cannot read config file"), std::string::npos) << err;
+}
+
+TEST(WalkConfig, FuzzyKeysAreRead) {
+  WalkConfig c;
+  ASSERT_EQ(darwin::controller::app::load_walk_config(
+                temp_file("period: 0.005\nfuzzy:\n  x: {centre: [-2, 0.5, 2], sigma: [1, 2, 3]}\n"
+                          "  rule_scale: [[1, 2, 3], [4, 5, 6], [7, 8, 9]]\n  q: [2, 0.5, 0.25]\n  r: 2.0e-6\n"),
+                c),
+            "");
+  EXPECT_EQ(c.fuzzy.x.centre[1], 0.5);
+  EXPECT_EQ(c.fuzzy.x.sigma[2], 3.0);
+  EXPECT_EQ(c.fuzzy.y.sigma[2], 1.5);  // untouched default
+  EXPECT_EQ(c.fuzzy.rule_scale[1][2], 6.0);
+  EXPECT_EQ(c.fuzzy.rule_scale[2][0], 7.0);
+  EXPECT_EQ(c.fuzzy.q[2], 0.25);
+  EXPECT_EQ(c.fuzzy.r, 2e-6);
+  EXPECT_EQ(c.fuzzy.model.period, 0.005);  // follows the control period
+  WalkConfig d;
+  ASSERT_EQ(darwin::controller::app::load_walk_config(DARWIN_DEFAULT_WALK_CONFIG, d), "");
+  auto s = darwin::controller::FuzzySupervisor::create(d.fuzzy);
+  ASSERT_TRUE(s) << s.error();
+  EXPECT_NEAR(s->lqr_gain()[0], 904.84, 0.05);
 }
