@@ -1,6 +1,7 @@
 // darwin-walk's configuration: assets/controller/default.yaml must say what the code does without a
 // --config (it is the documentation of every key), and bad files must be refused with the key named.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <fstream>
@@ -87,8 +88,12 @@ std::vector<std::pair<std::string, double>> flatten(const WalkConfig& c) {
   return v;
 }
 
+// One file per call and process: ctest runs these tests as parallel processes, which must not
+// overwrite each other's input.
 std::string temp_file(const std::string& text) {
-  const std::string path = ::testing::TempDir() + "walk_config_test.yaml";
+  static int count = 0;
+  const std::string path = ::testing::TempDir() + "walk_config_test_" + std::to_string(::getpid()) + "_" +
+                           std::to_string(count++) + ".yaml";
   std::ofstream(path) << text;
   return path;
 }
