@@ -49,10 +49,16 @@ compliance:
   leg_mass: [0.194, 0.119, 0.070, 0.246]  # kg per leg: hip links, thigh, shank, ankle + foot
   max_offset_deg: 11.459  # clamp per joint (0.2 rad)
 
-# IMU balance feedback: joint offset = angle_gain * (tilt - planned tilt) + rate_gain * trunk rate, per
+# balance.mode, what closes the balance loop (--balance overrides it):
+#   preview: preview control alone (u_s = 0, no IMU joint feedback), the paper's baseline;
+#   gyro:    u_s = 0 plus the IMU joint feedback below (the default);
+#   fuzzy:   u_s from the supervisory fuzzy controller (fuzzy:, eq. 12) on the state estimate; no IMU joint feedback;
+#   lqr:     u_s = K X, the fuzzy supervisor's crisp LQR gain alone; no IMU joint feedback.
+# IMU balance feedback (gyro mode only): joint offset = angle_gain * (tilt - planned tilt) + rate_gain * trunk rate, per
 # joint as [angle_gain, rate_gain] (rad/rad, rad/(rad/s)); roll feeds hip/ankle roll, pitch feeds hip
 # pitch/knee/ankle pitch; positive gains oppose the motion (ROBOTIS gyro balance, in SI units).
 balance:
+  mode: gyro
   hip_roll: [0.0, 0.1]
   ankle_roll: [0.0, 0.1]
   hip_pitch: [0.0, 0.0]
@@ -66,7 +72,7 @@ balance:
   max_offset_deg: 8.6   # clamp per joint
   stance_only: false    # true: roll terms weighted by each foot's load share
 
-# Supervisory fuzzy controller (paper eq. 12; core/fuzzy_supervisor.hpp). Not wired into the walk yet.
+# Supervisory fuzzy controller (paper eq. 12; core/fuzzy_supervisor.hpp), balance.mode fuzzy / lqr.
 # Inputs: trunk acceleration a_x, a_y (m/s^2, walk frame, gravity removed); per axis the COM error
 # X = measured - planned [position, velocity, acceleration]. Three Gaussians per axis,
 # mu = exp(-((a - centre) / sigma)^2); rule (a_x term, a_y term) gets gain rule_scale * K, K the LQR

@@ -15,7 +15,9 @@
 
 #include "csv_log.hpp"
 #include "fsr_zmp.hpp"
+#include "darwin/controller/fuzzy_supervisor.hpp"
 #include "darwin/controller/io/dxl_robot.hpp"
+#include "darwin/controller/state_estimator.hpp"
 #include "darwin/controller/walking_pattern_generator.hpp"
 #include "darwin/hil/bus_master.hpp"
 #include "darwin/hil/serial_link.hpp"
@@ -147,6 +149,20 @@ std::array<double, io::kJoints> full_pose(const app::WalkConfig& cfg, const Comp
   return pose;
 }
 
+// One foot's FSR reading as the state estimator wants it: centre of pressure in the sole frame.
+FootPressure foot_pressure(const io::FootReading& r, const std::array<std::array<double, 2>, 4>& cells) {
+  FootPressure p;
+  if (!r.valid) return p;
+  double fx = 0, fy = 0, total = 0;
+  for (int k = 0; k < 4; ++k) {
+    fx += r.fsr_newton[k] * cells[k][0], fy += r.fsr_newton[k] * cells[k][1];
+    total += r.fsr_newton[k];
+  }
+  if (!(total > 0)) return p;
+  p.valid = true, p.force = total, p.cop = {fx / total, fy / total};
+  return p;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -156,6 +172,7 @@ int main(int argc, char** argv) {
   double duration = 10.0;
   std::uint32_t baud = 1'000'000;
   bool print_gains = false;
+  std::string balance_arg;
   double timeout_margin_ms = 5.0;
   cli.add_option("--port", port, "serial port or pseudo-tty of the CM730 (or darwin-sim)");
   cli.add_option("--baud", baud, "line rate in bit/s")->check(CLI::Range(9600u, 4'500'000u));
@@ -169,6 +186,10 @@ int main(int argc, char** argv) {
                  "fixed part of every reply deadline (default 5 ms: USB round trip with a 1 ms FTDI latency timer; "
                  "see hil/README.md). Raise it for a 16 ms latency timer or a loaded machine")
       ->check(CLI::Range(0.1, 1000.0));
+  cli.add_option("--balance", balance_arg,
+                 "balance loop: preview (preview control alone), gyro (plus IMU joint feedback; default), "
+                 "fuzzy (supervisory fuzzy u_s on the state estimate), lqr (its crisp LQR gain); overrides balance.mode")
+      ->check(CLI::IsMember({"preview", "gyro", "fuzzy", "lqr"}));
   cli.add_flag("--print-gains", print_gains, "print the preview-control gains and the DARE residual, then exit");
   try {
     cli.parse(argc, argv);
@@ -181,7 +202,12 @@ int main(int argc, char** argv) {
   app::WalkConfig cfg;
   if (!config_path.empty())
     if (auto err = app::load_walk_config(config_path, cfg); !err.empty()) return fail(kExitUsage, err);
+  if (!balance_arg.empty()) app::parse_balance_mode(balance_arg, cfg.balance_mode);  // checked by CLI11
   if (auto err = app::validate(cfg); !err.empty()) return fail(kExitUsage, "config: " + err);
+  const app::BalanceMode balance_mode = cfg.balance_mode;
+  const bool closes_loop = balance_mode == app::BalanceMode::Fuzzy || balance_mode == app::BalanceMode::Lqr;
+  auto supervisor = FuzzySupervisor::create(cfg.fuzzy);
+  if (!supervisor) return fail(kExitUsage, "config: fuzzy: " + supervisor.error());
   auto generator = WalkingPatternGenerator::create(cfg.generator);
   const ComplianceParams compliance = cfg.compliance_params();
   if (!generator) return fail(kExitUsage, "config: " + generator.error());
@@ -213,6 +239,14 @@ int main(int argc, char** argv) {
   // Planned sole frames (walk frame): what a foot-relative CoP or ZMP error is measured against.
   for (const char* f : {"foot_l_", "foot_r_"})
     for (const char* c : {"x", "y", "z", "yaw"}) columns.push_back(std::string(f) + c);
+  // Balance modes fuzzy / lqr (zeros otherwise): the state estimate (walk frame), the trunk
+  // acceleration a_x / a_y the rules are scheduled on, the COM error X = estimate - plan per axis,
+  // and the nine rule weights w_<a_x term><a_y term> (N, Z, P; zeros in lqr).
+  for (const char* c : {"com_est_x", "com_est_y", "com_est_vx", "com_est_vy", "a_x", "a_y", "X_x_pos", "X_x_vel",
+                        "X_x_acc", "X_y_pos", "X_y_vel", "X_y_acc"})
+    columns.push_back(c);
+  for (const char* i : {"N", "Z", "P"})
+    for (const char* l : {"N", "Z", "P"}) columns.push_back(std::string("w_") + i + l);
   if (!log_path.empty()) {
     std::string err;
     if (!run_log.open(log_path, columns, err)) return fail(kExitUsage, err);
@@ -267,6 +301,20 @@ int main(int argc, char** argv) {
   // Glide from wherever the servos are to the standing pose, then settle (framework start-up §6.1).
   generator->reset();
   const TickOutput standing = generator->tick({});
+  // State estimator (fuzzy / lqr): its lumped-mass COM model is calibrated so that the standing pose
+  // gives the pattern generator's com_offset, so that the plan and the estimate agree on where the
+  // COM is in the torso (the model alone differs by ~1 mm, which would be a constant error X).
+  StateEstimatorParams est_params;
+  est_params.filter.com_height = cfg.generator.preview.model.com_height;
+  est_params.filter.period = T;
+  est_params.filter.gravity = cfg.generator.preview.model.gravity;
+  est_params.attitude_time_constant = cfg.tilt_filter_time_constant;
+  est_params.leg = cfg.generator.leg;
+  est_params.fsr_min_total = cfg.fsr.min_total_newton;
+  est_params.com.upper_body_com = calibrate_upper_body_com(est_params.com, est_params.leg, standing.left_leg,
+                                                           standing.right_leg, cfg.generator.com_offset);
+  auto estimator = StateEstimator::create(est_params);
+  if (!estimator) return fail(kExitUsage, "state estimator: " + estimator.error());
   const auto stand_pose = full_pose(cfg, compliance, cfg.generator, standing);
   const auto& start = robot.initial_position_rad();
   const int move_ticks = static_cast<int>(std::ceil(cfg.startup_move_time / T));
@@ -289,6 +337,10 @@ int main(int argc, char** argv) {
   int exit_code = kExitOk;
   std::string exit_reason = "schedule done";
   std::array<double, io::kJoints> pose = stand_pose;
+  // The plan whose pose the last bus read answered (the estimator compares the read with it).
+  TickOutput sent = standing;
+  double u_s_sq = 0;
+  long u_s_samples = 0;
   int last_step_index = 0;
   double walked = 0;  // controller time from the first walking tick to the last one sent
   std::vector<double> row;  // one log row, reused: no allocation per tick once warm
@@ -326,7 +378,39 @@ int main(int argc, char** argv) {
     }
     TickInput in;
     in.command = command;
+    // Fuzzy / lqr: estimate the state from the last bus read (the answer to the pose of `sent`),
+    // X = estimate - that plan, u_s from the supervisor, before this tick.
+    Eigen::Vector3d err_x = Eigen::Vector3d::Zero(), err_y = Eigen::Vector3d::Zero();
+    Eigen::Vector2d accel = Eigen::Vector2d::Zero();
+    std::array<double, kFuzzyRules> weights{};
+    if (closes_loop) {
+      EstimatorSensors sensors;
+      for (int i = 0; i < 12; ++i) sensors.servo_angles[i] = state.position_rad[6 + i];
+      sensors.imu_valid = state.imu_valid;
+      sensors.angular_rate = {state.angular_rate_rad_s.x, state.angular_rate_rad_s.y, state.angular_rate_rad_s.z};
+      sensors.specific_force = {state.specific_force_mps2.x, state.specific_force_mps2.y, state.specific_force_mps2.z};
+      sensors.left = foot_pressure(state.left_foot, cfg.fsr.left_cells);
+      sensors.right = foot_pressure(state.right_foot, cfg.fsr.right_cells);
+      estimator->update(sensors, plan_of(sent));
+      const StateEstimate& e = estimator->estimate();
+      if (e.valid) {
+        err_x = {e.com.x() - sent.com.x(), e.com_velocity.x() - sent.com_velocity.x(),
+                 e.com_acceleration.x() - sent.com_acceleration.x()};
+        err_y = {e.com.y() - sent.com.y(), e.com_velocity.y() - sent.com_velocity.y(),
+                 e.com_acceleration.y() - sent.com_acceleration.y()};
+        accel = e.trunk_acceleration;
+        if (balance_mode == app::BalanceMode::Fuzzy) {
+          const FuzzyOutput f = supervisor->evaluate(accel.x(), accel.y(), err_x, err_y);
+          in.u_s = f.u_s;
+          weights = f.weights;
+        } else {
+          in.u_s = supervisor->crisp(err_x, err_y);
+        }
+      }
+    }
     const TickOutput out = generator->tick(in);
+    sent = out;
+    if (out.phase != GaitPhase::Standing) u_s_sq += in.u_s.squaredNorm(), ++u_s_samples;
     if (out.status != TickStatus::Ok && exit_code == kExitOk) {
       exit_code = kExitRobot;
       exit_reason = std::string("pattern generator: ") + to_string(out.status);
@@ -337,7 +421,8 @@ int main(int argc, char** argv) {
       attitude.roll_rate = state.angular_rate_rad_s.x, attitude.pitch_rate = state.angular_rate_rad_s.y;
       attitude.planned_pitch = cfg.generator.torso_pitch;
     }
-    pose = full_pose(cfg, compliance, cfg.generator, out, &attitude);
+    // The IMU joint feedback is the gyro mode only.
+    pose = full_pose(cfg, compliance, cfg.generator, out, balance_mode == app::BalanceMode::Gyro ? &attitude : nullptr);
     if (!exchange(pose))
       return fail(kExitBus, "lost the robot: " + bus_error +
                                 (bus_failures > 1 ? " (" + std::to_string(bus_failures) + " periods in a row)" : ""));
@@ -372,6 +457,12 @@ int main(int argc, char** argv) {
       row.insert(row.end(), state.load_fraction.begin() + 6, state.load_fraction.begin() + 18);
       for (const FootState* f : {&out.left_foot, &out.right_foot})
         row.insert(row.end(), {f->position.x(), f->position.y(), f->position.z(), f->yaw});
+      const StateEstimate& e = estimator->estimate();
+      const bool est = closes_loop && e.valid;
+      row.insert(row.end(), {est ? e.com.x() : 0.0, est ? e.com.y() : 0.0, est ? e.com_velocity.x() : 0.0,
+                             est ? e.com_velocity.y() : 0.0, accel.x(), accel.y(), err_x(0), err_x(1), err_x(2),
+                             err_y(0), err_y(1), err_y(2)});
+      row.insert(row.end(), weights.begin(), weights.end());
       row_pending = true;
     }
     if (trunk.initialised() && trunk.tilt() > cfg.fall_tilt_rad && exit_code == kExitOk) {
@@ -391,10 +482,12 @@ int main(int argc, char** argv) {
 
   const auto stats = bus.bus_stats();
   std::printf("darwin-walk: %s after %.2f s; %ld steps; ZMP tracking RMS (%s estimate vs reference) %.1f mm; "
-              "bus: %llu transactions, %llu retries; %d realtime overruns; %d goals clamped to servo limits\n",
+              "bus: %llu transactions, %llu retries; %d realtime overruns; %d goals clamped to servo limits; "
+              "balance %s, u_s RMS %.3f m/s^3\n",
               exit_reason.c_str(), walked, steps_seen, fsr_samples > zmp_samples / 2 ? "FSR" : "IMU",
               zmp_samples ? 1000.0 * std::sqrt(zmp_err_sq / static_cast<double>(zmp_samples)) : 0.0,
               static_cast<unsigned long long>(stats.transactions), static_cast<unsigned long long>(stats.retries),
-              overruns, clamped_total);
+              overruns, clamped_total, app::to_string(balance_mode),
+              u_s_samples ? std::sqrt(u_s_sq / static_cast<double>(u_s_samples)) : 0.0);
   return exit_code;
 }

@@ -35,6 +35,25 @@ ComplianceParams WalkConfig::compliance_params() const {
   return c;
 }
 
+const char* to_string(BalanceMode m) {
+  switch (m) {
+    case BalanceMode::Preview: return "preview";
+    case BalanceMode::Gyro: return "gyro";
+    case BalanceMode::Fuzzy: return "fuzzy";
+    case BalanceMode::Lqr: return "lqr";
+  }
+  return "?";
+}
+
+bool parse_balance_mode(const std::string& text, BalanceMode& mode) {
+  for (const auto m : {BalanceMode::Preview, BalanceMode::Gyro, BalanceMode::Fuzzy, BalanceMode::Lqr})
+    if (text == to_string(m)) {
+      mode = m;
+      return true;
+    }
+  return false;
+}
+
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
@@ -163,7 +182,12 @@ std::string load_walk_config(const std::string& path, WalkConfig& c) {
              dst.angle = number(v[0], kk), dst.rate = number(v[1], kk);
            };
          };
-         section(n, k, {{"hip_roll", pair(b.hip_roll)}, {"ankle_roll", pair(b.ankle_roll)},
+         section(n, k, {{"mode", [&](const YAML::Node& v, const std::string& kk) {
+                           const auto s = v.IsScalar() ? v.Scalar() : std::string();
+                           if (!parse_balance_mode(s, c.balance_mode))
+                             throw ConfigError{kk + ": preview, gyro, fuzzy or lqr, got '" + s + "'" + where(v)};
+                         }},
+                        {"hip_roll", pair(b.hip_roll)}, {"ankle_roll", pair(b.ankle_roll)},
                         {"hip_pitch", pair(b.hip_pitch)}, {"knee", pair(b.knee)},
                         {"ankle_pitch", pair(b.ankle_pitch)},
                         {"swing_hip_roll", pair(b.swing_hip_roll)},

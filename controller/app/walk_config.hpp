@@ -14,6 +14,16 @@
 
 namespace darwin::controller::app {
 
+// What closes the balance loop (balance.mode, --balance):
+//   preview: the preview controller alone, u_s = 0, no IMU joint feedback (the paper's baseline);
+//   gyro:    u_s = 0 plus the IMU rate/tilt joint feedback of `balance` (the default);
+//   fuzzy:   u_s = sum w_j G_j X from the state estimator (eq. 12), no IMU joint feedback;
+//   lqr:     u_s = K X with the crisp LQR gain of the fuzzy supervisor, no IMU joint feedback.
+enum class BalanceMode { Preview, Gyro, Fuzzy, Lqr };
+const char* to_string(BalanceMode m);
+// "preview" | "gyro" | "fuzzy" | "lqr"; false for anything else.
+bool parse_balance_mode(const std::string& text, BalanceMode& mode);
+
 struct WalkConfig {
   PatternGeneratorParams generator;
   protocols::ImuConvention imu;
@@ -28,9 +38,10 @@ struct WalkConfig {
   // gains and the stall torque when the walk starts (compliance_params()).
   ComplianceParams compliance;
   double stall_torque = 2.5;        // N m, MX-28 at 12 V (data sheet)
-  BalanceParams balance;            // IMU tilt/rate feedback on the leg goals (core/balance.hpp)
+  BalanceMode balance_mode = BalanceMode::Gyro;  // balance.mode; --balance overrides it
+  BalanceParams balance;            // IMU tilt/rate feedback on the leg goals (core/balance.hpp), gyro mode only
   // Supervisory fuzzy controller (core/fuzzy_supervisor.hpp); its model (T, z_c) follows `period`
-  // and `com_height`. Not wired into the walk yet.
+  // and `com_height`. Used in balance modes fuzzy (the rule blend) and lqr (its crisp gain).
   FuzzySupervisorParams fuzzy;
   // Servo angles (rad, servo convention, index = ID - 1) held by the arms and head; legs ignored.
   std::array<double, io::kJoints> upper_body_pose_rad{};

@@ -56,6 +56,7 @@ std::vector<std::pair<std::string, double>> flatten(const WalkConfig& c) {
     add(std::string("balance.") + name + ".angle", gains.angle);
     add(std::string("balance.") + name + ".rate", gains.rate);
   }
+  add("balance.mode", static_cast<double>(c.balance_mode));
   add("balance.max_offset", b.max_offset);
   add("balance.stance_only", b.stance_only);
   const auto& f = c.fuzzy;
@@ -150,6 +151,19 @@ TEST(WalkConfig, BadFilesNameTheKeyAndLine) {
   EXPECT_NE(err.find("YAML syntax error"), std::string::npos) << err;
   err = darwin::controller::app::load_walk_config("/nonexistent/walk.yaml", c);
   EXPECT_NE(err.find("cannot read config file"), std::string::npos) << err;
+  err = darwin::controller::app::load_walk_config(temp_file("balance: {mode: fuzy}\n"), c);
+  EXPECT_NE(err.find("balance.mode: preview, gyro, fuzzy or lqr, got 'fuzy'"), std::string::npos) << err;
+}
+
+TEST(WalkConfig, BalanceModeIsRead) {
+  using darwin::controller::app::BalanceMode;
+  EXPECT_EQ(WalkConfig{}.balance_mode, BalanceMode::Gyro);
+  for (const auto m : {BalanceMode::Preview, BalanceMode::Gyro, BalanceMode::Fuzzy, BalanceMode::Lqr}) {
+    WalkConfig c;
+    ASSERT_EQ(darwin::controller::app::load_walk_config(
+                  temp_file(std::string("balance: {mode: ") + darwin::controller::app::to_string(m) + "}\n"), c), "");
+    EXPECT_EQ(c.balance_mode, m);
+  }
 }
 
 TEST(WalkConfig, FuzzyKeysAreRead) {

@@ -135,6 +135,48 @@ TEST(ClosedLoop, WalksForwardAtTenCentimetresPerSecondForThirtySeconds) {
   EXPECT_LT(std::abs(p.heading), 0.3) << "turned while walking straight";
 }
 
+// ---- balance modes: forward 0.1 m/s for 10 s with each --balance ------------------------------
+
+namespace {
+
+// RMS of |u_s| (m/s^3) over the walking periods of the controller log; `finite` false if any is not.
+double u_s_rms(const WalkRun& run, bool* finite) {
+  const auto &ux = run.controller.col("u_s_x"), &uy = run.controller.col("u_s_y"), &phase = run.controller.col("phase");
+  double sum = 0;
+  long n = 0;
+  *finite = true;
+  for (std::size_t k = 0; k < ux.size(); ++k) {
+    if (!std::isfinite(ux[k]) || !std::isfinite(uy[k])) *finite = false;
+    if (phase[k] == 0) continue;
+    sum += ux[k] * ux[k] + uy[k] * uy[k];
+    ++n;
+  }
+  return n ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
+}
+
+void walk_forward_with_balance(const std::string& mode, bool closes_loop) {
+  const auto run = run_walk({"--balance", mode, "--walk", "0.1,0,0@10"});
+  bool finite = true;
+  const double u_rms = u_s_rms(run, &finite);
+  report(("forward 0.1 m/s x 10 s, --balance " + mode).c_str(), run);
+  std::printf("[closed loop] --balance %s: fell %s, u_s RMS %.3f m/s^3 over the walk\n", mode.c_str(),
+              fell(run.truth) ? "yes" : "no", u_rms);
+  ASSERT_EQ(run.exit_code, 0) << run.walk_stderr;
+  EXPECT_FALSE(fell(run.truth));
+  EXPECT_NEAR(progress(run.truth).forward, 1.0, 0.3);
+  EXPECT_TRUE(finite) << "u_s not finite in the log";
+  if (closes_loop)
+    EXPECT_GT(u_rms, 0.0) << "u_s is zero: the loop is not closed";
+  else
+    EXPECT_EQ(u_rms, 0.0) << "u_s must be zero without a supervisor";
+}
+
+}  // namespace
+
+TEST(ClosedLoop, BalancePreviewWalksForward) { walk_forward_with_balance("preview", false); }
+TEST(ClosedLoop, BalanceFuzzyWalksForward) { walk_forward_with_balance("fuzzy", true); }
+TEST(ClosedLoop, BalanceLqrWalksForward) { walk_forward_with_balance("lqr", true); }
+
 TEST(ClosedLoop, WalksSidewaysAtFiveCentimetresPerSecond) {
   const auto run = run_walk({"--walk", "0,0.05,0@20"});
   report("sideways 0.05 m/s x 20 s", run);
