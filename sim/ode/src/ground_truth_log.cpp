@@ -14,7 +14,8 @@ std::unique_ptr<GroundTruthLog> GroundTruthLog::open(const std::string& path, co
     return nullptr;
   }
   std::fputs("t,base_x,base_y,base_z,roll,pitch,yaw,com_x,com_y,com_z,cop_x,cop_y,force_l,force_r,push_fx,push_fy,push_fz,"
-             "cop_lx,cop_ly,cop_rx,cop_ry,fallen,sole_lx,sole_ly,sole_lz,sole_lyaw,sole_rx,sole_ry,sole_rz,sole_ryaw",
+             "cop_lx,cop_ly,cop_rx,cop_ry,fallen,sole_lx,sole_ly,sole_lz,sole_lyaw,sole_lroll,sole_lpitch,"
+             "sole_rx,sole_ry,sole_rz,sole_ryaw,sole_rroll,sole_rpitch",
              f);
   for (const auto& s : model.servos) std::fprintf(f, ",q_%s", s.name.empty() ? s.joint.c_str() : s.name.c_str());
   for (const auto& s : model.servos) std::fprintf(f, ",tau_%s", s.name.empty() ? s.joint.c_str() : s.name.c_str());
@@ -55,7 +56,9 @@ bool GroundTruthLog::write(const OdePlant& plant) {
   }
   row += g.fallen ? ",1" : ",0";
   for (const int f : {L, R})
-    for (double v : {g.sole_position[f].x(), g.sole_position[f].y(), g.sole_position[f].z(), g.sole_yaw[f]}) append(row, v, 6);
+    for (double v : {g.sole_position[f].x(), g.sole_position[f].y(), g.sole_position[f].z(), g.sole_yaw[f], g.sole_roll[f],
+                     g.sole_pitch[f]})
+      append(row, v, 6);
   for (double q : g.joint_angles) append(row, q, 6);
   for (double t : g.joint_torques) append(row, t, 5);
   row += ',';

@@ -299,7 +299,10 @@ GroundTruth OdePlant::ground_truth() const {
     g.foot_force_n[f] = I.feet[f].ground_truth().force_n();
     const Eigen::Isometry3d sole = I.sole_pose(f);
     g.sole_position[f] = sole.translation();
-    g.sole_yaw[f] = std::atan2(sole.linear()(1, 0), sole.linear()(0, 0));
+    const Eigen::Matrix3d& Rs = sole.linear();
+    g.sole_yaw[f] = std::atan2(Rs(1, 0), Rs(0, 0));
+    g.sole_pitch[f] = std::asin(std::clamp(-Rs(2, 0), -1.0, 1.0));
+    g.sole_roll[f] = std::atan2(Rs(2, 1), Rs(2, 2));
   }
   g.foot_cop = I.foot_cop;
   g.push_force = I.inputs.total_push_force();

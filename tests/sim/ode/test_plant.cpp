@@ -335,8 +335,10 @@ TEST(Plant, GroundTruthLogWritesOneFlushedRowPerCall) {
   EXPECT_NE(header.find("q_HEAD_TILT"), std::string::npos);
   EXPECT_NE(header.find("tau_R_KNEE"), std::string::npos);
   const auto columns = std::count(header.begin(), header.end(), ',') + 1;
-  EXPECT_NE(header.find("sole_lx,sole_ly,sole_lz,sole_lyaw,sole_rx,sole_ry,sole_rz,sole_ryaw"), std::string::npos);
-  EXPECT_EQ(columns, 22 + 8 + 2 * kServoCount + 1);  // + sole poses, joint angles and servo torques
+  EXPECT_NE(header.find("sole_lx,sole_ly,sole_lz,sole_lyaw,sole_lroll,sole_lpitch,sole_rx,sole_ry,sole_rz,sole_ryaw,"
+                        "sole_rroll,sole_rpitch"),
+            std::string::npos);
+  EXPECT_EQ(columns, 22 + 12 + 2 * kServoCount + 1);  // + sole poses, joint angles and servo torques
   int rows = 0;
   bool push_logged = false;
   while (std::getline(in, line)) {
@@ -441,6 +443,8 @@ TEST(Plant, GroundTruthSolesAreTheSupportPoints) {
   for (int f = 0; f < 2; ++f) {
     EXPECT_NEAR(g.sole_position[f].z(), 0.0, 0.002) << "on the ground";
     EXPECT_NEAR(g.sole_yaw[f], 0.0, 0.02);
+    EXPECT_NEAR(g.sole_roll[f], 0.0, 0.02) << "flat on the ground";
+    EXPECT_NEAR(g.sole_pitch[f], 0.0, 0.02);
     ASSERT_TRUE(g.foot_cop_valid[f]);
     // standing still, each foot's CoP lies on its own sole (105 x 66 mm)
     EXPECT_LT(std::abs(g.foot_cop[f].x() - g.sole_position[f].x()), 0.0525);

@@ -2,7 +2,8 @@
 // Ground-truth CSV: one row per write() (darwin-sim calls it once per control period), flushed per row.
 // Columns: t, base_x, base_y, base_z, roll, pitch, yaw, com_x, com_y, com_z, cop_x, cop_y, force_l,
 // force_r, push_fx, push_fy, push_fz, cop_lx, cop_ly, cop_rx, cop_ry, fallen, sole_lx, sole_ly,
-// sole_lz, sole_lyaw, sole_rx, sole_ry, sole_rz, sole_ryaw (sole bottom centres, headings), then q_<NAME> for the 20 servos
+// sole_lz, sole_lyaw, sole_lroll, sole_lpitch, sole_rx, ... sole_rpitch (sole bottom centres and
+// orientations), then q_<NAME> for the 20 servos
 // in ID order (true servo angle, rad), tau_<NAME> (servo output torque, N*m), then `event` (events since
 // the previous row, ';'-joined).
 // World frame, SI, rad; a CoP with no load is written as "nan".

@@ -116,6 +116,7 @@ struct GroundTruth {
   // a foot-relative CoP or ZMP error is measured from.
   std::array<Eigen::Vector3d, 2> sole_position{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   std::array<double, 2> sole_yaw{};
+  std::array<double, 2> sole_roll{}, sole_pitch{};  // ZYX, like the trunk: a sole meeting the ground on an edge
   Eigen::Vector3d push_force = Eigen::Vector3d::Zero();
   std::array<double, kServoCount> joint_angles{};     // true servo angles (rad), index = ID - 1
   std::array<double, kServoCount> joint_torques{};    // servo output torque of the last step (N*m, servo sign)
