@@ -11,6 +11,7 @@
 #include <memory>
 #include <numbers>
 #include <sstream>
+#include <tuple>
 
 #include "sim_process.hpp"
 #include "truth_table.hpp"
@@ -115,10 +116,11 @@ double cop_vs_zmp_reference_rms(const WalkRun& run, Frame frame = Frame::Common)
 
 void report(const char* name, const WalkRun& run) {
   const auto p = progress(run.truth);
+  const auto track = darwin::sim::apptest::foot_relative_tracking(run.truth, run.controller);
   std::printf("[closed loop] %s: forward %.3f m, left %.3f m, heading %+.3f rad, CoP-vs-ZMP-ref RMS %.1f mm (common frame), "
-              "%.1f mm relative to the stance foot (single support), exit %d\n%s",
-              name, p.forward, p.left, p.heading, 1000 * cop_vs_zmp_reference_rms(run),
-              1000 * cop_vs_zmp_reference_rms(run, Frame::StanceFoot), run.exit_code,
+              "%.1f mm relative to the feet (single support %.1f, double support %.1f), exit %d\n%s",
+              name, p.forward, p.left, p.heading, 1000 * cop_vs_zmp_reference_rms(run), 1000 * track.rms_m,
+              1000 * track.single_support_rms_m, 1000 * track.double_support_rms_m, run.exit_code,
               run.walk_stdout.c_str());
 }
 
@@ -273,6 +275,46 @@ TEST(ClosedLoop, FsrFeetGiveTheMeasuredZmp) {
   std::printf("[closed loop] FSR measured ZMP vs true CoP: RMS %.1f mm relative to the stance foot over %ld single-support "
               "periods (%.1f mm in the common frame)\n", 1000 * rms, n, 1000 * rms_from_true_cop(run, "zmp_meas_x", "zmp_meas_y"));
   EXPECT_LT(rms, 0.02);
+}
+
+// The foot-relative tracking measure itself, on synthetic logs: a robot that walks the plan exactly
+// but 0.2 m off to the side and 0.1 m ahead (drift) tracks perfectly; a CoP 5 mm behind the reference
+// in the support foot's frame is a 5 mm error, in single and in double support.
+TEST(FootRelativeTracking, DriftIsNotTrackingErrorButAnOffsetIs) {
+  using darwin::sim::apptest::foot_relative_tracking;
+  Table ctl, truth;
+  const double drift_x = 0.1, drift_y = 0.2;
+  auto row = [&](double t, double phase, double lz, double rz, double ref_x, double ref_y, double cop_offset_x) {
+    ctl.columns["t_run"].push_back(t), ctl.columns["phase"].push_back(phase);
+    ctl.columns["zmp_ref_x"].push_back(ref_x), ctl.columns["zmp_ref_y"].push_back(ref_y);
+    const double lx = 0.0, ly = 0.037, rx = 0.04, ry = -0.037;
+    for (auto [f, x, y, z] : {std::tuple{"l", lx, ly, lz}, std::tuple{"r", rx, ry, rz}}) {
+      ctl.columns[std::string("foot_") + f + "_x"].push_back(x), ctl.columns[std::string("foot_") + f + "_y"].push_back(y);
+      ctl.columns[std::string("foot_") + f + "_z"].push_back(z), ctl.columns[std::string("foot_") + f + "_yaw"].push_back(0);
+      truth.columns[std::string("sole_") + f + "x"].push_back(x + drift_x);
+      truth.columns[std::string("sole_") + f + "y"].push_back(y + drift_y);
+      truth.columns[std::string("sole_") + f + "z"].push_back(0), truth.columns[std::string("sole_") + f + "yaw"].push_back(0);
+    }
+    truth.columns["t"].push_back(t + 0.01);
+    truth.columns["cop_x"].push_back(ref_x + drift_x + cop_offset_x), truth.columns["cop_y"].push_back(ref_y + drift_y);
+    truth.columns["force_l"].push_back(lz == 0 ? 15 : 0), truth.columns["force_r"].push_back(rz == 0 ? 15 : 0);
+  };
+  // single support on the left (right foot lifted), then double support halfway to the right foot
+  row(0.00, 2, 0.0, 0.01, 0.005, 0.030, 0.0);
+  row(0.01, 1, 0.0, 0.0, 0.020, 0.0, 0.0);
+  EXPECT_NEAR(foot_relative_tracking(truth, ctl).rms_m, 0.0, 1e-12);
+  Table ctl2 = ctl, truth2 = truth;
+  ctl = {}, truth = {};
+  row(0.00, 2, 0.0, 0.01, 0.005, 0.030, -0.005);
+  row(0.01, 1, 0.0, 0.0, 0.020, 0.0, -0.005);
+  const auto e = foot_relative_tracking(truth, ctl);
+  EXPECT_NEAR(e.rms_m, 0.005, 1e-12);
+  EXPECT_NEAR(e.single_support_rms_m, 0.005, 1e-12);
+  EXPECT_NEAR(e.double_support_rms_m, 0.005, 1e-12);
+  EXPECT_EQ(e.samples, 2);
+  EXPECT_EQ(e.single_support_samples, 1);
+  // the common-frame comparison of the same drifted run would see the drift (0.22 m)
+  EXPECT_GT(std::hypot(truth2.col("cop_x")[0] - ctl2.col("zmp_ref_x")[0], truth2.col("cop_y")[0] - ctl2.col("zmp_ref_y")[0]), 0.2);
 }
 
 // ---- bad input: one clear line, non-zero exit, and not a single motion command on the bus --------
