@@ -21,7 +21,6 @@
 #include "darwin/controller/walking_pattern_generator.hpp"
 #include "darwin/hil/bus_master.hpp"
 #include "darwin/hil/serial_link.hpp"
-#include "state_estimator.hpp"
 #include "tick_clock.hpp"
 #include "walk_config.hpp"
 
@@ -270,7 +269,9 @@ int main(int argc, char** argv) {
   const double T = generator->period();
   const auto mode = clock_name == "lockstep" ? app::ClockMode::Lockstep : app::ClockMode::Realtime;
   app::TickClock clock(mode, T);
-  app::TrunkEstimator trunk(T, cfg.tilt_filter_time_constant);
+  auto attitude_filter = AttitudeFilter::create(T, cfg.tilt_filter_time_constant);
+  if (!attitude_filter) return fail(kExitUsage, "config: tilt_filter_time_constant: " + attitude_filter.error());
+  AttitudeFilter& trunk = *attitude_filter;
   io::RobotState state;
   int bus_failures = 0, overruns = 0, clamped_total = 0;
   std::string bus_error;
@@ -293,7 +294,10 @@ int main(int argc, char** argv) {
     } else {
       bus_failures = 0;
     }
-    if (state.imu_valid) trunk.update(state.specific_force_mps2, state.angular_rate_rad_s);
+    if (state.imu_valid) {
+      const auto &f = state.specific_force_mps2, &w = state.angular_rate_rad_s;
+      trunk.update({f.x, f.y, f.z}, {w.x, w.y, w.z});
+    }
     overruns += clock.wait_next();
     return true;
   };
