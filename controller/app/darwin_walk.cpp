@@ -148,20 +148,6 @@ std::array<double, io::kJoints> full_pose(const app::WalkConfig& cfg, const Comp
   return pose;
 }
 
-// One foot's FSR reading as the state estimator wants it: centre of pressure in the sole frame.
-FootPressure foot_pressure(const io::FootReading& r, const std::array<std::array<double, 2>, 4>& cells) {
-  FootPressure p;
-  if (!r.valid) return p;
-  double fx = 0, fy = 0, total = 0;
-  for (int k = 0; k < 4; ++k) {
-    fx += r.fsr_newton[k] * cells[k][0], fy += r.fsr_newton[k] * cells[k][1];
-    total += r.fsr_newton[k];
-  }
-  if (!(total > 0)) return p;
-  p.valid = true, p.force = total, p.cop = {fx / total, fy / total};
-  return p;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -393,8 +379,8 @@ int main(int argc, char** argv) {
       sensors.imu_valid = state.imu_valid;
       sensors.angular_rate = {state.angular_rate_rad_s.x, state.angular_rate_rad_s.y, state.angular_rate_rad_s.z};
       sensors.specific_force = {state.specific_force_mps2.x, state.specific_force_mps2.y, state.specific_force_mps2.z};
-      sensors.left = foot_pressure(state.left_foot, cfg.fsr.left_cells);
-      sensors.right = foot_pressure(state.right_foot, cfg.fsr.right_cells);
+      sensors.left = app::foot_pressure(state.left_foot, cfg.fsr.left_cells);
+      sensors.right = app::foot_pressure(state.right_foot, cfg.fsr.right_cells);
       estimator->update(sensors, plan_of(sent));
       const StateEstimate& e = estimator->estimate();
       if (e.valid) {

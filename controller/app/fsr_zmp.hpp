@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "darwin/controller/io/dxl_robot.hpp"
+#include "darwin/controller/state_estimator.hpp"
 #include "darwin/controller/swing_trajectory.hpp"
 
 namespace darwin::controller::app {
@@ -26,24 +27,37 @@ struct PlanarPoint {
   double x = 0, y = 0;
 };
 
-// World ZMP from the FSR readings and the planned feet, or nullopt when the boards are absent, did not
-// answer this period, or carry too little load.
+// One foot's centre of pressure in its sole frame and total force, from its four cells (invalid when the
+// board did not answer or reads no load).
+inline FootPressure foot_pressure(const io::FootReading& r, const std::array<std::array<double, 2>, 4>& cells) {
+  FootPressure p;
+  if (!r.valid) return p;
+  double fx = 0, fy = 0, total = 0;
+  for (int k = 0; k < 4; ++k) {
+    fx += r.fsr_newton[k] * cells[k][0], fy += r.fsr_newton[k] * cells[k][1];
+    total += r.fsr_newton[k];
+  }
+  if (!(total > 0)) return p;
+  p.valid = true, p.force = total, p.cop = {fx / total, fy / total};
+  return p;
+}
+
+// World ZMP from the FSR readings and the planned feet: each foot's CoP placed with its planned pose,
+// the two combined by force. nullopt when the boards are absent, did not answer this period, or carry
+// too little load.
 inline std::optional<PlanarPoint> fsr_zmp(const io::RobotState& s, const FootState& left, const FootState& right,
                                           const FsrLayout& layout) {
   if (!s.left_foot.valid || !s.right_foot.valid) return std::nullopt;
   double fx = 0, fy = 0, total = 0;
-  auto add_foot = [&](const io::FootReading& r, const FootState& foot, const std::array<std::array<double, 2>, 4>& cells) {
+  auto add_foot = [&](const FootPressure& p, const FootState& foot) {
+    if (!p.valid) return;
     const double c = std::cos(foot.yaw), sn = std::sin(foot.yaw);
-    for (int k = 0; k < 4; ++k) {
-      const double f = r.fsr_newton[k];
-      const double lx = cells[k][0], ly = cells[k][1];
-      fx += f * (foot.position.x() + c * lx - sn * ly);
-      fy += f * (foot.position.y() + sn * lx + c * ly);
-      total += f;
-    }
+    fx += p.force * (foot.position.x() + c * p.cop.x() - sn * p.cop.y());
+    fy += p.force * (foot.position.y() + sn * p.cop.x() + c * p.cop.y());
+    total += p.force;
   };
-  add_foot(s.left_foot, left, layout.left_cells);
-  add_foot(s.right_foot, right, layout.right_cells);
+  add_foot(foot_pressure(s.left_foot, layout.left_cells), left);
+  add_foot(foot_pressure(s.right_foot, layout.right_cells), right);
   if (total < layout.min_total_newton) return std::nullopt;
   return PlanarPoint{fx / total, fy / total};
 }
