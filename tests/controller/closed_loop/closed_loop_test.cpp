@@ -80,11 +80,7 @@ double rms_from_true_cop(const WalkRun& run, const std::string& x_col, const std
   const auto &tt = run.truth.col("t"), &px = run.truth.col("cop_x"), &py = run.truth.col("cop_y");
   const auto &fl = run.truth.col("force_l"), &fr = run.truth.col("force_r");
   if (tr.empty() || tt.empty()) return NAN;
-  // A point in the frame at (x, y) with heading yaw.
-  auto in_frame = [](double px_, double py_, double x, double y, double yaw) {
-    const double dx = px_ - x, dy = py_ - y;
-    return std::pair{std::cos(yaw) * dx + std::sin(yaw) * dy, -std::sin(yaw) * dx + std::cos(yaw) * dy};
-  };
+  using darwin::sim::apptest::in_heading_frame;
   double sum = 0;
   long n = 0;
   for (std::size_t k = 0; k < tr.size(); ++k) {
@@ -98,9 +94,9 @@ double rms_from_true_cop(const WalkRun& run, const std::string& x_col, const std
     if (frame == Frame::StanceFoot) {
       if (std::max(fl[i], fr[i]) < 0.95 * total) continue;
       const std::string side = fl[i] > fr[i] ? "l" : "r";
-      truth = in_frame(px[i], py[i], run.truth.col("sole_" + side + "x")[i], run.truth.col("sole_" + side + "y")[i],
+      truth = in_heading_frame(px[i], py[i], run.truth.col("sole_" + side + "x")[i], run.truth.col("sole_" + side + "y")[i],
                        run.truth.col("sole_" + side + "yaw")[i]);
-      logged = in_frame(cx[k], cy[k], run.controller.col("foot_" + side + "_x")[k], run.controller.col("foot_" + side + "_y")[k],
+      logged = in_heading_frame(cx[k], cy[k], run.controller.col("foot_" + side + "_x")[k], run.controller.col("foot_" + side + "_y")[k],
                         run.controller.col("foot_" + side + "_yaw")[k]);
     }
     sum += std::pow(truth.first - logged.first, 2) + std::pow(truth.second - logged.second, 2);

@@ -71,16 +71,13 @@ TraceDiff trace_diff(const Table& run, const Table& ref) {
   const auto &rx = run.col("base_x"), &ry = run.col("base_y"), &ryaw = run.col("yaw");
   const auto &fx = ref.col("base_x"), &fy = ref.col("base_y"), &fyaw = ref.col("yaw");
   // The CoP in the robot's own frame: from the trunk origin, rotated into the trunk's heading.
-  auto relative = [](double cx, double cy, double bx0, double by0, double yaw) {
-    const double dx = cx - bx0, dy = cy - by0;
-    return std::pair{std::cos(yaw) * dx + std::sin(yaw) * dy, -std::sin(yaw) * dx + std::cos(yaw) * dy};
-  };
+  using darwin::sim::apptest::in_heading_frame;
   double sum = 0, sum_rel = 0;
   for (auto [i, j] : pairs) {
     if (std::isnan(ax[i]) || std::isnan(ay[i]) || std::isnan(bx[j]) || std::isnan(by[j])) continue;  // no contact
     sum += std::pow(ax[i] - bx[j], 2) + std::pow(ay[i] - by[j], 2);
-    const auto [ux, uy] = relative(ax[i], ay[i], rx[i], ry[i], ryaw[i]);
-    const auto [vx, vy] = relative(bx[j], by[j], fx[j], fy[j], fyaw[j]);
+    const auto [ux, uy] = in_heading_frame(ax[i], ay[i], rx[i], ry[i], ryaw[i]);
+    const auto [vx, vy] = in_heading_frame(bx[j], by[j], fx[j], fy[j], fyaw[j]);
     sum_rel += std::pow(ux - vx, 2) + std::pow(uy - vy, 2);
     ++d.cop_rows;
   }

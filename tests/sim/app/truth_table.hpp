@@ -12,6 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace darwin::sim::apptest {
@@ -49,6 +50,12 @@ inline Table read_csv(const std::filesystem::path& path) {
   return t;
 }
 
+// The point (px, py) in the planar frame at (x, y) with heading yaw (world x/y rotated by -yaw).
+inline std::pair<double, double> in_heading_frame(double px, double py, double x, double y, double yaw) {
+  const double dx = px - x, dy = py - y;
+  return {std::cos(yaw) * dx + std::sin(yaw) * dy, -std::sin(yaw) * dx + std::cos(yaw) * dy};
+}
+
 // Trunk displacement between the first and last ground-truth rows in the robot's initial heading
 // frame, and the heading change, unwrapped. NaN without rows.
 struct Progress {
@@ -57,10 +64,10 @@ struct Progress {
 inline Progress progress(const Table& truth) {
   const auto &x = truth.col("base_x"), &y = truth.col("base_y"), &yaw = truth.col("yaw");
   if (x.empty()) return {};
-  const double dx = x.back() - x.front(), dy = y.back() - y.front(), y0 = yaw.front();
   double turned = 0;
   for (std::size_t i = 1; i < yaw.size(); ++i) turned += std::remainder(yaw[i] - yaw[i - 1], 2 * std::numbers::pi);
-  return {std::cos(y0) * dx + std::sin(y0) * dy, -std::sin(y0) * dx + std::cos(y0) * dy, turned};
+  const auto [forward, left] = in_heading_frame(x.back(), y.back(), x.front(), y.front(), yaw.front());
+  return {forward, left, turned};
 }
 
 inline bool fell(const Table& truth) {
@@ -120,11 +127,8 @@ inline TrackingError foot_relative_tracking(const Table& truth, const Table& con
     const double real_x = lerp(real[0].x[i], real[1].x[i]), real_y = lerp(real[0].y[i], real[1].y[i]);
     // Each offset in its own support frame (heading of the nearer foot), then compared.
     const int f = s < 0.5 ? 0 : 1;
-    auto in_frame = [](double dx, double dy, double yaw) {
-      return std::pair{std::cos(yaw) * dx + std::sin(yaw) * dy, -std::sin(yaw) * dx + std::cos(yaw) * dy};
-    };
-    const auto cop = in_frame(px[i] - real_x, py[i] - real_y, real[f].yaw[i]);
-    const auto ref = in_frame(rx[k] - plan_x, ry[k] - plan_y, plan[f].yaw[k]);
+    const auto cop = in_heading_frame(px[i], py[i], real_x, real_y, real[f].yaw[i]);
+    const auto ref = in_heading_frame(rx[k], ry[k], plan_x, plan_y, plan[f].yaw[k]);
     sum[single] += std::pow(cop.first - ref.first, 2) + std::pow(cop.second - ref.second, 2);
     ++n[single];
   }
