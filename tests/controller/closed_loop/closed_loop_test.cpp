@@ -106,9 +106,7 @@ double rms_from_true_cop(const WalkRun& run, const std::string& x_col, const std
   return n ? std::sqrt(sum / static_cast<double>(n)) : NAN;
 }
 
-double cop_vs_zmp_reference_rms(const WalkRun& run, Frame frame = Frame::Common) {
-  return rms_from_true_cop(run, "zmp_ref_x", "zmp_ref_y", frame);
-}
+double cop_vs_zmp_reference_rms(const WalkRun& run) { return rms_from_true_cop(run, "zmp_ref_x", "zmp_ref_y"); }
 
 void report(const char* name, const WalkRun& run) {
   const auto p = progress(run.truth);
