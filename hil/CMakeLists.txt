@@ -13,3 +13,7 @@ set_target_properties(darwin_hil PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_executable(dxl tools/dxl.cpp)
 target_link_libraries(dxl PRIVATE darwin_hil CLI11::CLI11)
+
+# hil/experiment: running darwin-sim and darwin-walk as a pair and judging the run from its logs
+# (darwin-experiment). Depends on darwin_hil's neighbours only through the executables it runs.
+add_subdirectory(experiment)

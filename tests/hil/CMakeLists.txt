@@ -14,3 +14,4 @@ target_link_libraries(test_hil PRIVATE darwin_hil scripted_peer GTest::gtest_mai
 target_compile_definitions(test_hil PRIVATE DXL_BINARY="$<TARGET_FILE:dxl>")
 add_dependencies(test_hil dxl)
 gtest_discover_tests(test_hil DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+add_subdirectory(experiment)

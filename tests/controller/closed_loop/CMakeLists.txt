@@ -3,7 +3,7 @@
 if(TARGET darwin-walk AND TARGET darwin-sim)
   add_executable(test_closed_loop closed_loop_test.cpp)
   target_include_directories(test_closed_loop PRIVATE ${CMAKE_SOURCE_DIR}/tests/sim/app)
-  target_link_libraries(test_closed_loop PRIVATE darwin_protocols GTest::gtest_main)
+  target_link_libraries(test_closed_loop PRIVATE darwin_experiment darwin_protocols GTest::gtest_main)
   target_compile_definitions(test_closed_loop PRIVATE
     DARWIN_SIM_EXE="$<TARGET_FILE:darwin-sim>"
     DARWIN_WALK_EXE="$<TARGET_FILE:darwin-walk>"

@@ -14,17 +14,17 @@
 #include <tuple>
 
 #include "sim_process.hpp"
-#include "truth_table.hpp"
+#include "darwin/experiment/run_table.hpp"
 
 namespace {
 
 using darwin::sim::apptest::Process;
 using darwin::sim::apptest::SimProcess;
 using darwin::sim::apptest::Clock;
-using darwin::sim::apptest::Table;
-using darwin::sim::apptest::progress;
-using darwin::sim::apptest::fell;
-using darwin::sim::apptest::read_csv;
+using darwin::experiment::Table;
+using darwin::experiment::progress;
+using darwin::experiment::fell;
+using darwin::experiment::read_csv;
 using namespace std::chrono_literals;
 
 struct WalkRun {
@@ -80,7 +80,7 @@ double rms_from_true_cop(const WalkRun& run, const std::string& x_col, const std
   const auto &tt = run.truth.col("t"), &px = run.truth.col("cop_x"), &py = run.truth.col("cop_y");
   const auto &fl = run.truth.col("force_l"), &fr = run.truth.col("force_r");
   if (tr.empty() || tt.empty()) return NAN;
-  using darwin::sim::apptest::in_heading_frame;
+  using darwin::experiment::in_heading_frame;
   double sum = 0;
   long n = 0;
   for (std::size_t k = 0; k < tr.size(); ++k) {
@@ -110,7 +110,7 @@ double cop_vs_zmp_reference_rms(const WalkRun& run) { return rms_from_true_cop(r
 
 void report(const char* name, const WalkRun& run) {
   const auto p = progress(run.truth);
-  const auto track = darwin::sim::apptest::foot_relative_tracking(run.truth, run.controller);
+  const auto track = darwin::experiment::foot_relative_tracking(run.truth, run.controller);
   std::printf("[closed loop] %s: forward %.3f m, left %.3f m, heading %+.3f rad, CoP-vs-ZMP-ref RMS %.1f mm (common frame), "
               "%.1f mm relative to the feet (single support %.1f, double support %.1f), exit %d\n%s",
               name, p.forward, p.left, p.heading, 1000 * cop_vs_zmp_reference_rms(run), 1000 * track.rms_m,
@@ -275,7 +275,7 @@ TEST(ClosedLoop, FsrFeetGiveTheMeasuredZmp) {
 // but 0.2 m off to the side and 0.1 m ahead (drift) tracks perfectly; a CoP 5 mm behind the reference
 // in the support foot's frame is a 5 mm error, in single and in double support.
 TEST(FootRelativeTracking, DriftIsNotTrackingErrorButAnOffsetIs) {
-  using darwin::sim::apptest::foot_relative_tracking;
+  using darwin::experiment::foot_relative_tracking;
   Table ctl, truth;
   const double drift_x = 0.1, drift_y = 0.2;
   auto row = [&](double t, double phase, double lz, double rz, double ref_x, double ref_y, double cop_offset_x) {

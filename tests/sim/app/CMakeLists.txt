@@ -37,7 +37,7 @@ endif()
 # test). Only its --smoke mode (one 3 s walk at two settings) runs in ctest, to prove the chain works.
 if(TARGET darwin_sim_ode AND TARGET darwin-walk)
   add_executable(bench_sim_convergence bench_sim_convergence.cpp)
-  target_link_libraries(bench_sim_convergence PRIVATE darwin_protocols CLI11::CLI11)
+  target_link_libraries(bench_sim_convergence PRIVATE darwin_experiment darwin_protocols CLI11::CLI11)
   target_compile_definitions(bench_sim_convergence PRIVATE
     DARWIN_SIM_EXE="$<TARGET_FILE:darwin-sim>"
     DARWIN_WALK_EXE="$<TARGET_FILE:darwin-walk>")

@@ -24,18 +24,18 @@
 #include <unordered_map>
 
 #include "sim_process.hpp"
-#include "truth_table.hpp"
+#include "darwin/experiment/run_table.hpp"
 
 namespace {
 
 using darwin::sim::apptest::Clock;
 using darwin::sim::apptest::Process;
 using darwin::sim::apptest::SimProcess;
-using darwin::sim::apptest::Table;
-using darwin::sim::apptest::Progress;
-using darwin::sim::apptest::progress;
-using darwin::sim::apptest::fell;
-using darwin::sim::apptest::read_csv;
+using darwin::experiment::Table;
+using darwin::experiment::Progress;
+using darwin::experiment::progress;
+using darwin::experiment::fell;
+using darwin::experiment::read_csv;
 using namespace std::chrono_literals;
 
 // Acceptance bounds of a setting against the reference.
@@ -71,7 +71,7 @@ TraceDiff trace_diff(const Table& run, const Table& ref) {
   const auto &rx = run.col("base_x"), &ry = run.col("base_y"), &ryaw = run.col("yaw");
   const auto &fx = ref.col("base_x"), &fy = ref.col("base_y"), &fyaw = ref.col("yaw");
   // The CoP in the robot's own frame: from the trunk origin, rotated into the trunk's heading.
-  using darwin::sim::apptest::in_heading_frame;
+  using darwin::experiment::in_heading_frame;
   double sum = 0, sum_rel = 0;
   for (auto [i, j] : pairs) {
     if (std::isnan(ax[i]) || std::isnan(ay[i]) || std::isnan(bx[j]) || std::isnan(by[j])) continue;  // no contact

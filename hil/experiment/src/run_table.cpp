@@ -1,34 +1,21 @@
-#pragma once
-// Reading darwin-sim's ground-truth CSV (and darwin-walk's log) in tests and benches: a file as numeric
-// columns by name, the two verdicts every walking check starts from (how far, did it fall), and the
-// foot-relative ZMP tracking error.
+#include "darwin/experiment/run_table.hpp"
+
 #include <algorithm>
-#include <cmath>
 #include <cstdlib>
-#include <filesystem>
 #include <fstream>
-#include <map>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
-#include <string>
-#include <utility>
-#include <vector>
 
-namespace darwin::sim::apptest {
+namespace darwin::experiment {
 
-// A CSV file as numeric columns by name (non-numeric cells read as NaN).
-struct Table {
-  std::map<std::string, std::vector<double>> columns;
-  std::size_t rows = 0;
-  const std::vector<double>& col(const std::string& name) const {
-    const auto it = columns.find(name);
-    if (it == columns.end()) throw std::runtime_error("no column " + name);
-    return it->second;
-  }
-};
+const std::vector<double>& Table::col(const std::string& name) const {
+  const auto it = columns.find(name);
+  if (it == columns.end()) throw std::runtime_error("no column " + name);
+  return it->second;
+}
 
-inline Table read_csv(const std::filesystem::path& path) {
+Table read_csv(const std::filesystem::path& path) {
   Table t;
   std::ifstream in(path);
   std::string line;
@@ -50,18 +37,7 @@ inline Table read_csv(const std::filesystem::path& path) {
   return t;
 }
 
-// The point (px, py) in the planar frame at (x, y) with heading yaw (world x/y rotated by -yaw).
-inline std::pair<double, double> in_heading_frame(double px, double py, double x, double y, double yaw) {
-  const double dx = px - x, dy = py - y;
-  return {std::cos(yaw) * dx + std::sin(yaw) * dy, -std::sin(yaw) * dx + std::cos(yaw) * dy};
-}
-
-// Trunk displacement between the first and last ground-truth rows in the robot's initial heading
-// frame, and the heading change, unwrapped. NaN without rows.
-struct Progress {
-  double forward = NAN, left = NAN, heading = NAN;
-};
-inline Progress progress(const Table& truth) {
+Progress progress(const Table& truth) {
   const auto &x = truth.col("base_x"), &y = truth.col("base_y"), &yaw = truth.col("yaw");
   if (x.empty()) return {};
   double turned = 0;
@@ -70,29 +46,14 @@ inline Progress progress(const Table& truth) {
   return {forward, left, turned};
 }
 
-inline bool fell(const Table& truth) {
+bool fell(const Table& truth) {
   for (double f : truth.col("fallen"))
     if (f == 1.0) return true;
   return false;
 }
 
-// Foot-relative ZMP tracking error, the measure the walking benchmarks judge by: per walking period,
-//   (true CoP - actual support point) - (ZMP reference - planned support point),
-// expressed in the support foot's frame, so that the drift between where the robot is and where the
-// plan thinks it is does not count as tracking error (report the common-frame figure beside it).
-// The support point is the stance sole in single support; in double support it is interpolated between
-// the two soles by the reference's progress from one planned foot to the other (the projection of the
-// ZMP reference onto the line between the planned feet), with the same fraction applied to the actual
-// soles. Inputs: darwin-sim's ground truth (t, cop_x/y, force_l/r, sole_l*/sole_r*) and darwin-walk's log
-// (t_run, phase, zmp_ref_x/y, foot_l_*/foot_r_*); the ground-truth row taken is the one written after the
-// period's bulk read (t_run + period). Periods without ground contact or standing are skipped.
-struct TrackingError {
-  double rms_m = NAN;                        // over all walking periods with contact
-  double single_support_rms_m = NAN, double_support_rms_m = NAN;
-  long samples = 0, single_support_samples = 0;
-};
-
-inline TrackingError foot_relative_tracking(const Table& truth, const Table& controller, double period_s = 0.01) {
+TrackingError foot_relative_tracking(const Table& truth, const Table& controller, double period_s, double from_t,
+                                     double to_t) {
   TrackingError out;
   const auto &tr = controller.col("t_run"), &phase = controller.col("phase");
   const auto &rx = controller.col("zmp_ref_x"), &ry = controller.col("zmp_ref_y");
@@ -109,7 +70,7 @@ inline TrackingError foot_relative_tracking(const Table& truth, const Table& con
   double sum[2] = {0, 0};
   long n[2] = {0, 0};
   for (std::size_t k = 0; k < tr.size(); ++k) {
-    if (phase[k] == 0) continue;  // standing
+    if (phase[k] == 0 || tr[k] < from_t || tr[k] > to_t) continue;  // standing, or outside the window
     const auto at = std::lower_bound(tt.begin(), tt.end(), tr[k] + period_s - 1e-6) - tt.begin();
     const std::size_t i = std::min<std::size_t>(static_cast<std::size_t>(at), tt.size() - 1);
     if (std::isnan(px[i]) || fl[i] + fr[i] < 1.0) continue;  // no CoP without ground contact
@@ -140,4 +101,30 @@ inline TrackingError foot_relative_tracking(const Table& truth, const Table& con
   return out;
 }
 
-}  // namespace darwin::sim::apptest
+double peak_com_jerk(const Table& truth, double from_t, double to_t) {
+  const auto &t = truth.col("t"), &x = truth.col("com_x"), &y = truth.col("com_y");
+  std::vector<std::size_t> rows;
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (t[i] >= from_t && t[i] <= to_t) rows.push_back(i);
+  if (rows.size() < 9) return NAN;
+  const std::size_t first = rows.front(), n = rows.size();
+  const double h = (t[rows.back()] - t[first]) / static_cast<double>(n - 1);
+  auto smooth = [&](const std::vector<double>& v) {
+    std::vector<double> s(n, NAN);
+    for (std::size_t i = 2; i + 2 < n; ++i) {
+      double sum = 0;
+      for (std::size_t j = i - 2; j <= i + 2; ++j) sum += v[first + j];
+      s[i] = sum / 5;
+    }
+    return s;
+  };
+  const auto sx = smooth(x), sy = smooth(y);
+  double peak = 0;
+  for (std::size_t i = 4; i + 4 < n; ++i) {
+    auto jerk = [&](const std::vector<double>& s) { return (s[i + 2] - 2 * s[i + 1] + 2 * s[i - 1] - s[i - 2]) / (2 * h * h * h); };
+    peak = std::max(peak, std::hypot(jerk(sx), jerk(sy)));
+  }
+  return peak;
+}
+
+}  // namespace darwin::experiment

@@ -1,0 +1,200 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "darwin/experiment/bisection.hpp"
+#include "darwin/experiment/push_benchmark.hpp"
+#include "darwin/experiment/push_phases.hpp"
+#include "darwin/experiment/run_cache.hpp"
+#include "darwin/experiment/run_table.hpp"
+
+namespace {
+
+using namespace darwin::experiment;
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("darwin-experiment-test-" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+TEST(Bisection, BracketsAMonotoneThresholdToTheTolerance) {
+  for (double threshold : {0.07, 0.73, 1.0, 3.3}) {
+    BisectionOptions o;
+    int calls = 0;
+    const auto r = bisect_threshold([&](double v) { ++calls; return std::optional<bool>(v <= threshold); }, o);
+    EXPECT_TRUE(r.error.empty());
+    EXPECT_LE(r.survived, threshold) << threshold;
+    EXPECT_GT(r.failed, threshold) << threshold;
+    EXPECT_LE(r.failed - r.survived, o.tolerance * r.survived) << threshold;
+    EXPECT_EQ(r.trials, calls);
+    EXPECT_LT(r.trials, 15);
+  }
+}
+
+TEST(Bisection, SaysWhenTheThresholdIsOutsideTheRange) {
+  BisectionOptions o;
+  const auto strong = bisect_threshold([](double) { return std::optional<bool>(true); }, o);
+  EXPECT_TRUE(strong.above_maximum);
+  EXPECT_EQ(strong.survived, o.maximum);
+  const auto weak = bisect_threshold([](double) { return std::optional<bool>(false); }, o);
+  EXPECT_TRUE(weak.below_minimum);
+  EXPECT_EQ(weak.survived, 0);
+}
+
+TEST(Bisection, StopsAtATrialThatCannotRun) {
+  const auto r = bisect_threshold([](double v) { return v > 1.2 ? std::nullopt : std::optional<bool>(true); }, {},
+                                  [] { return std::string("darwin-sim crashed"); });
+  EXPECT_EQ(r.error, "darwin-sim crashed");
+  EXPECT_EQ(r.survived, 1.0);
+  EXPECT_EQ(r.trials, 2);
+}
+
+TEST(Bisection, RefusesNonsenseOptions) {
+  BisectionOptions o;
+  o.growth = 1.0;
+  EXPECT_FALSE(check(o).empty());
+  o = {};
+  o.start = 100;
+  EXPECT_FALSE(bisect_threshold([](double) { return std::optional<bool>(true); }, o).error.empty());
+}
+
+// A controller log of a walk: 0.5 s standing, 0.4 s initial shift (double support), then steps of
+// 0.1 s double and 0.4 s single support, the right foot swinging first (left stance).
+Table synthetic_walk(double seconds) {
+  Table t;
+  for (int k = 0; k < static_cast<int>(seconds * 100); ++k) {  // 10 ms periods
+    double phase = 0, lz = 0, rz = 0;
+    if (k >= 50) {
+      const int w = k - 90;  // periods since the first single support began
+      if (w < 0) phase = 1;
+      else {
+        phase = w % 50 < 40 ? 2 : 1;
+        const bool right_swings = (w / 50) % 2 == 0;
+        if (phase == 2) (right_swings ? rz : lz) = 0.02;
+      }
+    }
+    t.columns["t_run"].push_back(3.0 + 0.01 * k), t.columns["phase"].push_back(phase);
+    t.columns["foot_l_z"].push_back(lz), t.columns["foot_r_z"].push_back(rz);
+    ++t.rows;
+  }
+  return t;
+}
+
+TEST(PushPhases, FindsEachPhaseInsideItsInterval) {
+  std::string error;
+  const auto phases = find_push_phases(synthetic_walk(8), {}, error);
+  ASSERT_TRUE(error.empty()) << error;
+  ASSERT_EQ(phases.size(), push_phase_names().size());
+  auto at = [&](const std::string& name) {
+    for (const auto& p : phases)
+      if (p.name == name) return p;
+    ADD_FAILURE() << name;
+    return PushPhase{};
+  };
+  EXPECT_TRUE(at("standing").standing);
+  EXPECT_NEAR(at("standing").controller_time, 4.0, 1e-9);
+  // The first single support begins at 3.9 s (after 0.5 s standing and 0.4 s shift).
+  EXPECT_NEAR(at("paper").controller_time, 3.9 + 1.5, 1e-9);
+  // Steady phases begin 2 s after the walk began (3.5 s): steps start at 3.9 + 0.5 n.
+  // Left stance (right swings) in steps n = 0, 2, 4: the first after 5.5 s is n = 4, at 5.9 s.
+  EXPECT_NEAR(at("ss_left_early").controller_time, 5.9 + 0.08, 1e-9);
+  EXPECT_NEAR(at("ss_left_mid").controller_time, 5.9 + 0.2, 1e-9);
+  EXPECT_NEAR(at("ss_left_late").controller_time, 5.9 + 0.32, 1e-9);
+  // Right stance next, step n = 5 at 6.4 s; the first double support after 5.5 s is 5.8 .. 5.9 s.
+  EXPECT_NEAR(at("ss_right_mid").controller_time, 6.4 + 0.2, 1e-9);
+  EXPECT_NEAR(at("double_support").controller_time, 5.85, 1e-9);
+  EXPECT_FALSE(at("ss_left_mid").standing);
+}
+
+TEST(PushPhases, RefusesAWalkTooShortOrWithoutColumns) {
+  std::string error;
+  EXPECT_TRUE(find_push_phases(synthetic_walk(2.5), {}, error).empty());
+  EXPECT_NE(error.find("too short"), std::string::npos) << error;
+  Table no_columns;
+  error.clear();
+  EXPECT_TRUE(find_push_phases(no_columns, {}, error).empty());
+  EXPECT_NE(error.find("no column"), std::string::npos) << error;
+}
+
+TEST(PeakComJerk, IsExactOnACubicAndIgnoresRowsOutsideTheWindow) {
+  Table truth;
+  for (int i = 0; i < 300; ++i) {
+    const double t = 0.01 * i;
+    truth.columns["t"].push_back(t);
+    truth.columns["com_x"].push_back(2.0 * t * t * t);                  // jerk 12
+    truth.columns["com_y"].push_back(t < 2.0 ? 0.0 : 50 * std::pow(t - 2, 3));  // jerk 300, after 2 s only
+    ++truth.rows;
+  }
+  EXPECT_NEAR(peak_com_jerk(truth, 0.0, 1.8), 12.0, 1e-6);
+  EXPECT_GT(peak_com_jerk(truth, 0.0, 3.0), 250.0);
+  EXPECT_TRUE(std::isnan(peak_com_jerk(truth, 0.0, 0.05)));
+}
+
+TEST(RunCache, KeepsAResultByItsWholeKeyAndIgnoresAHalfWrittenOne) {
+  const auto dir = fresh_dir("cache");
+  RunCache cache(dir);
+  std::string error;
+  ASSERT_TRUE(cache.put("mode=fuzzy|impulse=0.8", {{"survived", "1"}}, error)) << error;
+  const auto hit = cache.get("mode=fuzzy|impulse=0.8");
+  ASSERT_TRUE(hit);
+  EXPECT_EQ(hit->at("survived"), "1");
+  EXPECT_FALSE(cache.get("mode=fuzzy|impulse=0.9"));
+  // A file cut short by a crash (no completion mark) is a miss, not a result.
+  std::ofstream(cache.path_of("mode=gyro")) << "key=mode=gyro\nsurvived=1\n";
+  EXPECT_FALSE(cache.get("mode=gyro"));
+  EXPECT_FALSE(RunCache({}).get("mode=fuzzy|impulse=0.8"));
+  EXPECT_EQ(hash_hex("abc"), hash_hex("abc"));
+  EXPECT_NE(hash_hex("abc"), hash_hex("abd"));
+}
+
+#ifdef DARWIN_SIM_EXE
+// End to end on one cell: a sideways push at the paper's time in gyro mode. The second sweep finds every
+// run in the cache and gives the same threshold without running anything.
+TEST(PushBenchmark, OneCellMeasuredThenResumedFromTheCache) {
+  const auto dir = fresh_dir("sweep");
+  PushBenchmarkConfig c;
+  c.sim_exe = DARWIN_SIM_EXE, c.walk_exe = DARWIN_WALK_EXE;
+  c.base_scenario = std::filesystem::path(DARWIN_ASSETS_DIR) / "scenarios" / "push-sideways.yaml";
+  c.modes = {"gyro"}, c.directions = {"+y"}, c.phases = {"paper"};
+  c.bisection.tolerance = 0.3, c.compare_impulse_Ns = 0, c.reference_walk_s = 7.0;
+  c.work_dir = dir / "runs", c.cache_dir = dir / "cache";
+  ASSERT_EQ(check(c), "");
+  const auto first = run_push_benchmark(c);
+  ASSERT_EQ(first.error, "");
+  ASSERT_EQ(first.cells.size(), 1u);
+  const auto& cell = first.cells[0];
+  EXPECT_EQ(cell.threshold.error, "");
+  EXPECT_GT(cell.threshold.survived, 0.2);  // a walking DARwIn-OP survives a small sideways shove
+  EXPECT_GT(cell.threshold.failed, cell.threshold.survived);
+  EXPECT_LT(cell.threshold.failed, c.bisection.maximum);  // and falls at some impulse below 8 N*s
+  EXPECT_GT(first.runs_executed, 2);
+  EXPECT_TRUE(std::isfinite(cell.at_threshold.peak_com_jerk));
+  EXPECT_TRUE(std::isfinite(cell.at_threshold.tracking_rms_m));
+  const auto second = run_push_benchmark(c);
+  ASSERT_EQ(second.error, "");
+  EXPECT_EQ(second.runs_cached, cell.threshold.trials);
+  EXPECT_EQ(second.runs_executed, 1);  // only the undisturbed reference walk (its phases are not cached)
+  EXPECT_EQ(second.cells[0].threshold.survived, cell.threshold.survived);
+  EXPECT_EQ(second.cells[0].threshold.failed, cell.threshold.failed);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(PushBenchmark, RefusesAMissingProgramOrAnUnknownPhase) {
+  PushBenchmarkConfig c;
+  c.sim_exe = "/nonexistent/darwin-sim", c.walk_exe = DARWIN_WALK_EXE;
+  c.base_scenario = std::filesystem::path(DARWIN_ASSETS_DIR) / "scenarios" / "push-sideways.yaml";
+  c.work_dir = "/tmp";
+  EXPECT_NE(check(c).find("no such program"), std::string::npos);
+  c.sim_exe = DARWIN_SIM_EXE;
+  c.phases = {"mid_air"};
+  EXPECT_NE(check(c).find("mid_air"), std::string::npos);
+  c.phases = {"paper"};
+  c.directions = {"up"};
+  EXPECT_NE(check(c).find("up"), std::string::npos);
+}
+#endif
+
+}  // namespace
