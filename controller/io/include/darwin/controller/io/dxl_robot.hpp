@@ -15,59 +15,13 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
-#include <string>
 
+#include "darwin/controller/io/robot.hpp"
 #include "darwin/hil/bus_master.hpp"
 #include "darwin/protocols/darwin_ids.hpp"
 #include "darwin/protocols/units.hpp"
 
 namespace darwin::controller::io {
-
-inline constexpr int kJoints = protocols::kJointCount;
-
-struct JointTargets {
-  std::array<double, kJoints> position_rad{};  // servo angles, index = ID - 1
-  std::array<std::uint8_t, kJoints> p_gain{};  // MX-28 register units (Kp = P/8)
-  std::array<std::uint8_t, kJoints> i_gain{};
-  std::array<std::uint8_t, kJoints> d_gain{};
-  JointTargets() { p_gain.fill(32); }
-};
-
-struct FootReading {
-  bool present = false;  // the board answered at connect()
-  bool valid = false;    // it answered this period
-  std::array<double, 4> fsr_newton{};
-  std::uint8_t cop_x = 255, cop_y = 255;  // 255 = no load
-};
-
-struct RobotState {
-  std::array<double, kJoints> position_rad{};
-  std::array<double, kJoints> velocity_rad_s{};
-  std::array<double, kJoints> load_fraction{};  // PRESENT_LOAD, -1..1 of max torque (positive = CCW)
-  std::array<bool, kJoints> joint_valid{};
-  bool imu_valid = false;
-  protocols::BodyVector specific_force_mps2;  // body frame x fwd, y left, z up
-  protocols::BodyVector angular_rate_rad_s;
-  std::uint8_t buttons = 0;
-  double voltage_v = 0.0;
-  FootReading right_foot, left_foot;
-  int devices_answered = 0, devices_expected = 0;
-};
-
-enum class HwStatus : std::uint8_t {
-  Ok,
-  NoCm730,        // CM730 did not answer the power-on write
-  MissingServos,  // at least one servo of 1..20 did not answer
-  BusError,       // a per-period transaction failed (see message); the next period may succeed
-  LinkLost,       // the port itself failed (device unplugged, pty closed): nothing more will get through
-  NotConnected,
-};
-
-struct HwResult {
-  HwStatus status = HwStatus::Ok;
-  std::string message;
-  bool ok() const { return status == HwStatus::Ok; }
-};
 
 struct DxlRobotConfig {
   protocols::ImuConvention imu;
@@ -77,7 +31,7 @@ struct DxlRobotConfig {
   std::uint8_t first_servo = protocols::kFirstServoId, last_servo = protocols::kLastServoId;
 };
 
-class DxlRobot {
+class DxlRobot final : public Robot {
  public:
   DxlRobot(hil::BusMaster& bus, DxlRobotConfig config = {});
 
@@ -85,7 +39,7 @@ class DxlRobot {
   bool connected() const { return connected_; }
 
   // Present position of every servo as read at connect().
-  const std::array<double, kJoints>& initial_position_rad() const { return initial_; }
+  const std::array<double, kJoints>& initial_position_rad() const override { return initial_; }
   // The firmware's CW/CCW limits, read at connect(), as servo angles.
   double min_position_rad(int index) const { return min_rad_[index]; }
   double max_position_rad(int index) const { return max_rad_[index]; }
@@ -99,11 +53,12 @@ class DxlRobot {
   // devices answer. Returns the SYNC_WRITE's failure if it failed (LinkLost if either saw the link go),
   // otherwise the BULK_READ's result; `state` is updated either way, as read() does.
   HwResult exchange(const JointTargets& targets, RobotState& state, int* clamped = nullptr,
-                    const std::function<void()>& while_waiting = {});
+                    const std::function<void()>& while_waiting = {}) override;
   // Torque off on every servo (broadcast WRITE TORQUE_ENABLE = 0): the robot goes limp.
-  HwResult release();
+  HwResult release() override;
 
   hil::BusMaster& bus() { return bus_; }
+  hil::BusStats bus_stats() const override { return bus_.bus_stats(); }
 
  private:
   int encode_goals(const JointTargets& targets);  // fills sync_data_; returns the number clamped

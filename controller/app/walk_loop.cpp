@@ -1,0 +1,349 @@
+#include "walk_loop.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <utility>
+
+#include "fsr_zmp.hpp"
+
+namespace darwin::controller::app {
+
+namespace {
+
+struct Gains {
+  std::uint8_t p, i, d;
+};
+
+io::JointTargets make_targets(const WalkConfig& cfg, const std::array<double, io::kJoints>& pose) {
+  io::JointTargets t;
+  t.position_rad = pose;
+  for (int i = 0; i < io::kJoints; ++i) {
+    const int id = i + 1;
+    const bool leg = id >= 7 && id <= 18;
+    const bool head = id >= 19;
+    // IDs 7..18 are R/L pairs in IK joint order: joint = (id - 7) / 2.
+    const Gains g = leg ? Gains{cfg.leg_p((id - 7) / 2), cfg.leg_i_gain, cfg.leg_d_gain}
+                        : Gains{head ? cfg.head_p_gain : cfg.arm_p_gain, 0, 0};
+    t.p_gain[i] = g.p, t.i_gain[i] = g.i, t.d_gain[i] = g.d;
+  }
+  return t;
+}
+
+// Whole-robot pose (servo angles by ID) for a pattern-generator output, the leg goals offset by the
+// servo compliance compensation, plus the IMU balance offsets when `balance` is given.
+std::array<double, io::kJoints> full_pose(const WalkConfig& cfg, const ComplianceParams& compliance,
+                                          const TickOutput& out, const TrunkAttitude* balance = nullptr) {
+  std::array<double, io::kJoints> pose = cfg.upper_body_pose_rad;
+  ComplianceOffsets c = compliance_offsets(out, cfg.generator.leg, compliance);
+  if (balance) {
+    const BalanceOffsets b = balance_offsets(*balance, cfg.balance, c.load_left);
+    for (int j = 0; j < kLegJointCount; ++j) c.left[j] += b.left[j], c.right[j] += b.right[j];
+  }
+  const auto legs = compensated_servo_angles(out, c);
+  for (int k = 0; k < 12; ++k) pose[6 + k] = legs[k];
+  return pose;
+}
+
+bool closes_loop(BalanceMode m) { return m == BalanceMode::Fuzzy || m == BalanceMode::Lqr; }
+
+}  // namespace
+
+std::unique_ptr<WalkLoop> WalkLoop::create(const WalkConfig& cfg, std::string& error) {
+  auto refuse = [&error](std::string message) {
+    error = std::move(message);
+    return std::unique_ptr<WalkLoop>{};
+  };
+  auto supervisor = FuzzySupervisor::create(cfg.fuzzy);
+  if (!supervisor) return refuse("config: fuzzy: " + supervisor.error());
+  auto generator = WalkingPatternGenerator::create(cfg.generator);
+  if (!generator) return refuse("config: " + generator.error());
+  const double T = generator->period();
+  auto trunk = AttitudeFilter::create(T, cfg.tilt_filter_time_constant);
+  if (!trunk) return refuse("config: tilt_filter_time_constant: " + trunk.error());
+  generator->reset();
+  const TickOutput standing = generator->tick({});
+  // The estimator's lumped-mass COM model is calibrated so that the standing pose gives the pattern
+  // generator's com_offset: plan and estimate then agree on where the COM is in the torso (the model
+  // alone differs by ~1 mm, which would be a constant error X).
+  StateEstimatorParams est;
+  est.filter.com_height = cfg.generator.preview.model.com_height;
+  est.filter.period = T;
+  est.filter.gravity = cfg.generator.preview.model.gravity;
+  est.attitude_time_constant = cfg.tilt_filter_time_constant;
+  est.leg = cfg.generator.leg;
+  est.fsr_min_total = cfg.fsr.min_total_newton;
+  est.com.upper_body_com =
+      calibrate_upper_body_com(est.com, est.leg, standing.left_leg, standing.right_leg, cfg.generator.com_offset);
+  auto estimator = StateEstimator::create(est);
+  if (!estimator) return refuse("state estimator: " + estimator.error());
+  return std::unique_ptr<WalkLoop>(new WalkLoop(cfg, std::move(*generator), std::move(*supervisor), *trunk,
+                                                std::move(*estimator), standing));
+}
+
+WalkLoop::WalkLoop(const WalkConfig& cfg, WalkingPatternGenerator generator, FuzzySupervisor supervisor,
+                   AttitudeFilter trunk, StateEstimator estimator, const TickOutput& standing)
+    : config_(cfg),
+      compliance_(cfg.compliance_params()),
+      generator_(std::move(generator)),
+      supervisor_(std::move(supervisor)),
+      trunk_(trunk),
+      estimator_(std::move(estimator)),
+      standing_(standing) {
+  stand_pose_ = full_pose(config_, compliance_, standing_);
+  row_.reserve(log_columns().size());
+}
+
+std::vector<std::string> WalkLoop::log_columns() {
+  std::vector<std::string> columns{"t", "zmp_ref_x", "zmp_ref_y", "com_ref_x", "com_ref_y", "zmp_meas_x", "zmp_meas_y",
+                                   "u_s_x", "u_s_y", "phase", "cmd_vx", "cmd_vy", "cmd_wz", "roll_est", "pitch_est",
+                                   "imu_valid", "joints_valid", "t_run"};
+  for (int i = 0; i < io::kJoints; ++i) columns.push_back("q_cmd_" + std::to_string(i + 1));
+  // Leg joints as planned, before the compliance offsets (q_cmd = q_plan + offset).
+  for (int i = 7; i <= 18; ++i) columns.push_back("q_plan_" + std::to_string(i));
+  // Leg servo PRESENT_LOAD (fraction of max torque, positive = CCW) as read this period.
+  for (int i = 7; i <= 18; ++i) columns.push_back("load_" + std::to_string(i));
+  // Planned sole frames (walk frame): what a foot-relative CoP or ZMP error is measured against.
+  for (const char* f : {"foot_l_", "foot_r_"})
+    for (const char* c : {"x", "y", "z", "yaw"}) columns.push_back(std::string(f) + c);
+  // Balance modes fuzzy / lqr (zeros otherwise): the state estimate (walk frame), the trunk
+  // acceleration a_x / a_y the rules are scheduled on, the COM error X = estimate - plan per axis,
+  // and the nine rule weights w_<a_x term><a_y term> (N, Z, P; zeros in lqr).
+  for (const char* c : {"com_est_x", "com_est_y", "com_est_vx", "com_est_vy", "a_x", "a_y", "X_x_pos", "X_x_vel",
+                        "X_x_acc", "X_y_pos", "X_y_vel", "X_y_acc"})
+    columns.push_back(c);
+  for (const char* i : {"N", "Z", "P"})
+    for (const char* l : {"N", "Z", "P"}) columns.push_back(std::string("w_") + i + l);
+  return columns;
+}
+
+bool WalkLoop::open_log(const std::string& path, std::string& error) { return log_.open(path, log_columns(), error); }
+
+bool WalkLoop::exchange(const std::array<double, io::kJoints>& pose) {
+  Run& r = run_;
+  int clamped = 0;
+  const auto result = r.robot->exchange(make_targets(config_, pose), r.state, &clamped, while_waiting_);
+  r.stats.clamped_goals += clamped;
+  if (!result.ok()) {
+    r.bus_error = result.message;
+    if (result.status == io::HwStatus::LinkLost) {
+      r.bus_failures = 1;  // the port is gone: waiting for more periods cannot help
+      return false;
+    }
+    if (++r.bus_failures >= config_.max_consecutive_bus_failures) return false;
+  } else {
+    r.bus_failures = 0;
+  }
+  if (r.state.imu_valid) {
+    const auto &f = r.state.specific_force_mps2, &w = r.state.angular_rate_rad_s;
+    trunk_.update({f.x, f.y, f.z}, {w.x, w.y, w.z});
+  }
+  r.stats.overruns += r.clock->wait_next();
+  return true;
+}
+
+bool WalkLoop::start_up(int move_ticks, int settle_ticks) {
+  const auto& start = run_.robot->initial_position_rad();
+  for (int k = 1; k <= move_ticks + settle_ticks && !stop_requested(); ++k) {
+    const double s = k >= move_ticks ? 1.0 : 0.5 - 0.5 * std::cos(std::numbers::pi * k / move_ticks);
+    std::array<double, io::kJoints> pose;
+    for (int i = 0; i < io::kJoints; ++i) pose[i] = start[i] + s * (stand_pose_[i] - start[i]);
+    if (!exchange(pose)) return false;
+  }
+  return true;
+}
+
+WalkLoop::BalanceTerms WalkLoop::balance_terms(const TickOutput& sent) {
+  BalanceTerms b;
+  if (!closes_loop(config_.balance_mode)) return b;
+  const io::RobotState& state = run_.state;
+  EstimatorSensors sensors;
+  for (int i = 0; i < 12; ++i) sensors.servo_angles[i] = state.position_rad[6 + i];
+  sensors.imu_valid = state.imu_valid;
+  sensors.angular_rate = {state.angular_rate_rad_s.x, state.angular_rate_rad_s.y, state.angular_rate_rad_s.z};
+  sensors.specific_force = {state.specific_force_mps2.x, state.specific_force_mps2.y, state.specific_force_mps2.z};
+  sensors.left = foot_pressure(state.left_foot, config_.fsr.left_cells);
+  sensors.right = foot_pressure(state.right_foot, config_.fsr.right_cells);
+  estimator_.update(sensors, plan_of(sent));
+  const StateEstimate& e = estimator_.estimate();
+  if (!e.valid) return b;
+  b.err_x = {e.com.x() - sent.com.x(), e.com_velocity.x() - sent.com_velocity.x(),
+             e.com_acceleration.x() - sent.com_acceleration.x()};
+  b.err_y = {e.com.y() - sent.com.y(), e.com_velocity.y() - sent.com_velocity.y(),
+             e.com_acceleration.y() - sent.com_acceleration.y()};
+  b.accel = e.trunk_acceleration;
+  if (config_.balance_mode == BalanceMode::Fuzzy) {
+    const FuzzyOutput f = supervisor_.evaluate(b.accel.x(), b.accel.y(), b.err_x, b.err_y);
+    b.input.u_s = f.u_s;
+    b.weights = f.weights;
+  } else {
+    b.input.u_s = supervisor_.crisp(b.err_x, b.err_y);
+  }
+  return b;
+}
+
+std::array<double, io::kJoints> WalkLoop::pose_for(const TickOutput& out) const {
+  // The IMU joint feedback is the gyro mode only.
+  if (config_.balance_mode != BalanceMode::Gyro) return full_pose(config_, compliance_, out);
+  const io::RobotState& state = run_.state;
+  TrunkAttitude attitude;
+  if (trunk_.initialised() && state.imu_valid) {
+    attitude.roll = trunk_.roll(), attitude.pitch = trunk_.pitch();
+    attitude.roll_rate = state.angular_rate_rad_s.x, attitude.pitch_rate = state.angular_rate_rad_s.y;
+    attitude.planned_pitch = config_.generator.torso_pitch;
+  }
+  return full_pose(config_, compliance_, out, &attitude);
+}
+
+Eigen::Vector2d WalkLoop::measured_zmp(const TickOutput& out) {
+  // Cart-table ZMP from the IMU in the walk frame, rotated by the planned torso heading.
+  const double g = config_.generator.preview.model.gravity, zc = config_.generator.preview.model.com_height;
+  const double yaw = std::atan2(out.torso.linear()(1, 0), out.torso.linear()(0, 0));
+  const double ax = trunk_.accel_forward() * std::cos(yaw) - trunk_.accel_left() * std::sin(yaw);
+  const double ay = trunk_.accel_forward() * std::sin(yaw) + trunk_.accel_left() * std::cos(yaw);
+  Eigen::Vector2d zmp{out.com.x() - zc / g * ax, out.com.y() - zc / g * ay};
+  // With FSR feet, their centre of pressure is the better measurement (no model, no tilt estimate).
+  if (const auto cop = fsr_zmp(run_.state, out.left_foot, out.right_foot, config_.fsr)) {
+    zmp = {cop->x, cop->y};
+    ++run_.fsr_samples;
+  }
+  return zmp;
+}
+
+void WalkLoop::fill_row(double t, double t_run, const WalkCommand& command, const BalanceTerms& b,
+                        const TickOutput& out, const Eigen::Vector2d& zmp_meas,
+                        const std::array<double, io::kJoints>& pose) {
+  const io::RobotState& state = run_.state;
+  row_.assign({t, out.zmp_reference.x(), out.zmp_reference.y(), out.com.x(), out.com.y(), zmp_meas.x(), zmp_meas.y(),
+               b.input.u_s.x(), b.input.u_s.y(), static_cast<double>(out.phase), command.vx, command.vy,
+               command.yaw_rate, trunk_.roll(), trunk_.pitch(), state.imu_valid ? 1.0 : 0.0,
+               static_cast<double>(state.devices_answered), t_run});
+  row_.insert(row_.end(), pose.begin(), pose.end());
+  row_.insert(row_.end(), out.servo_angles.begin(), out.servo_angles.end());
+  row_.insert(row_.end(), state.load_fraction.begin() + 6, state.load_fraction.begin() + 18);
+  for (const FootState* f : {&out.left_foot, &out.right_foot})
+    row_.insert(row_.end(), {f->position.x(), f->position.y(), f->position.z(), f->yaw});
+  const StateEstimate& e = estimator_.estimate();
+  const bool est = closes_loop(config_.balance_mode) && e.valid;
+  row_.insert(row_.end(), {est ? e.com.x() : 0.0, est ? e.com.y() : 0.0, est ? e.com_velocity.x() : 0.0,
+                           est ? e.com_velocity.y() : 0.0, b.accel.x(), b.accel.y(), b.err_x(0), b.err_x(1),
+                           b.err_x(2), b.err_y(0), b.err_y(1), b.err_y(2)});
+  row_.insert(row_.end(), b.weights.begin(), b.weights.end());
+  row_pending_ = true;
+}
+
+void WalkLoop::write_pending_row() {
+  if (!row_pending_) return;
+  row_pending_ = false;
+  if (!log_.row(row_)) {
+    run_.log_error = log_.error();
+    log_.close();
+    if (run_.exit_code == kExitOk) run_.exit_code = kExitUsage, run_.exit_reason = "log write failed";
+  }
+}
+
+WalkResult WalkLoop::lost(const std::string& what) {
+  WalkResult r;
+  r.exit_code = kExitBus;
+  r.reason = what;
+  r.completed = false;
+  r.log_error = run_.log_error;
+  r.stats = run_.stats;
+  r.stats.bus = run_.robot->bus_stats();
+  return r;
+}
+
+WalkResult WalkLoop::finish() {
+  Run& r = run_;
+  WalkResult out;
+  out.exit_code = r.exit_code;
+  out.reason = r.exit_reason;
+  out.log_error = r.log_error;
+  out.stats = r.stats;
+  out.stats.zmp_from_fsr = r.fsr_samples > r.zmp_samples / 2;
+  out.stats.zmp_rms_m = r.zmp_samples ? std::sqrt(r.zmp_err_sq / static_cast<double>(r.zmp_samples)) : 0.0;
+  out.stats.u_s_rms = r.u_s_samples ? std::sqrt(r.u_s_sq / static_cast<double>(r.u_s_samples)) : 0.0;
+  out.stats.bus = r.robot->bus_stats();
+  return out;
+}
+
+WalkResult WalkLoop::run(io::Robot& robot, std::span<const WalkSegment> schedule, const WalkLoopOptions& options) {
+  const double T = generator_.period();
+  run_ = Run{};
+  run_.robot = &robot;
+  run_.stop = options.stop;
+  run_.clock.emplace(options.clock, T);
+  run_.exit_reason = "schedule done";
+  trunk_.reset();
+  estimator_.reset();
+  row_pending_ = false;
+  while_waiting_ = {};
+
+  const int move_ticks = static_cast<int>(std::ceil(config_.startup_move_time / T));
+  const int settle_ticks = static_cast<int>(std::ceil(config_.startup_settle_time / T));
+  if (!start_up(move_ticks, settle_ticks)) return lost("lost the robot during start-up: " + run_.bus_error);
+
+  // Walk the schedule, then finish the step and stand.
+  generator_.reset();
+  const double schedule_end = schedule_duration(schedule);
+  double stop_began = -1;
+  // The plan whose pose the last bus read answered (the estimator compares the read with it).
+  TickOutput sent = standing_;
+  while_waiting_ = [this] { write_pending_row(); };
+  for (long k = 0;; ++k) {
+    const double t = static_cast<double>(k) * T;
+    run_.stats.walked_s = t + T;
+    WalkCommand command;
+    bool stopping = stop_requested() || run_.exit_code != kExitOk;
+    if (!stopping) {
+      command = command_at(schedule, t);
+      if (t >= schedule_end) stopping = true;
+    }
+    if (stopping) {
+      command = WalkCommand{};
+      if (stop_began < 0) stop_began = t;
+      if (stop_requested() && run_.exit_reason == "schedule done") run_.exit_reason = "interrupted";
+    }
+    BalanceTerms balance = balance_terms(sent);
+    balance.input.command = command;
+    const TickOutput out = generator_.tick(balance.input);
+    sent = out;
+    if (out.phase != GaitPhase::Standing) run_.u_s_sq += balance.input.u_s.squaredNorm(), ++run_.u_s_samples;
+    if (out.status != TickStatus::Ok && run_.exit_code == kExitOk) {
+      run_.exit_code = kExitRobot;
+      run_.exit_reason = std::string("pattern generator: ") + to_string(out.status);
+    }
+    const auto pose = pose_for(out);
+    if (!exchange(pose))
+      return lost("lost the robot: " + run_.bus_error +
+                  (run_.bus_failures > 1 ? " (" + std::to_string(run_.bus_failures) + " periods in a row)" : ""));
+
+    const Eigen::Vector2d zmp_meas = measured_zmp(out);
+    if (out.phase != GaitPhase::Standing) {
+      run_.zmp_err_sq += std::pow(zmp_meas.x() - out.zmp_reference.x(), 2) + std::pow(zmp_meas.y() - out.zmp_reference.y(), 2);
+      ++run_.zmp_samples;
+    }
+    const auto& steps = generator_.planner().steps();
+    if (!steps.empty() && steps.front().index != run_.last_step_index && out.phase == GaitPhase::SingleSupport) {
+      run_.last_step_index = steps.front().index;
+      ++run_.stats.steps;
+    }
+    if (log_.is_open()) fill_row(t, static_cast<double>(move_ticks + settle_ticks + k) * T, command, balance, out, zmp_meas, pose);
+    if (trunk_.initialised() && trunk_.tilt() > config_.fall_tilt_rad && run_.exit_code == kExitOk) {
+      run_.exit_code = kExitFell;
+      run_.exit_reason = "fall detected (trunk tilt " + std::to_string(trunk_.tilt() * 180 / std::numbers::pi) + " deg)";
+      break;  // no point finishing a step on the floor
+    }
+    if (stop_began >= 0 && !generator_.planner().walking() && out.phase == GaitPhase::Standing) break;
+    if (stop_began >= 0 && t - stop_began > config_.stop_timeout) {
+      run_.exit_reason += "; did not come to a stand within safety.stop_timeout";
+      break;
+    }
+  }
+  write_pending_row();
+  while_waiting_ = {};
+  // Safe state: hold the last (standing) pose with torque on; a fallen robot is released instead.
+  if (run_.exit_code == kExitFell) robot.release();
+  return finish();
+}
+
+}  // namespace darwin::controller::app

@@ -1,0 +1,263 @@
+// WalkLoop against a fake robot behind io::Robot: ideal servos (every goal reached at once), an upright
+// still IMU, and a script that can fail the bus, tilt the trunk or request a stop at a given exchange.
+// What is checked is the loop's policy: the schedule is walked and the robot stands at its end; a stop
+// request finishes the step and stands; a lost link ends the run at once with exit code 6 and the
+// reason; bus errors end it only after safety.max_consecutive_bus_failures periods in a row; a fall
+// releases the torque.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "walk_loop.hpp"
+
+namespace {
+
+using namespace darwin::controller;
+using namespace darwin::controller::app;
+using Pose = std::array<double, io::kJoints>;
+
+class FakeRobot final : public io::Robot {
+ public:
+  // Called before each exchange is answered with its 0-based number; returns the exchange's result
+  // and may change the state it answers with.
+  std::function<io::HwResult(int exchange, io::RobotState& state)> script;
+  std::vector<Pose> sent;  // every pose sent, in order
+  int releases = 0;
+
+  FakeRobot() {
+    // Arms and legs somewhere other than the standing pose, so the start-up glide has work to do.
+    for (int i = 0; i < io::kJoints; ++i) initial_[i] = 0.1 * ((i % 3) - 1);
+  }
+  const Pose& initial_position_rad() const override { return initial_; }
+  io::HwResult exchange(const io::JointTargets& targets, io::RobotState& state, int* clamped,
+                        const std::function<void()>& while_waiting) override {
+    const int n = static_cast<int>(sent.size());
+    sent.push_back(targets.position_rad);
+    if (clamped) *clamped = 0;
+    if (while_waiting) while_waiting();
+    state.position_rad = targets.position_rad;
+    state.joint_valid.fill(true);
+    state.imu_valid = true;
+    state.specific_force_mps2 = {0, 0, 9.81};
+    state.angular_rate_rad_s = {0, 0, 0};
+    state.devices_answered = state.devices_expected = 21;
+    ++stats_.transactions;
+    return script ? script(n, state) : io::HwResult{};
+  }
+  io::HwResult release() override {
+    ++releases;
+    return {};
+  }
+  darwin::hil::BusStats bus_stats() const override { return stats_; }
+
+ private:
+  Pose initial_{};
+  darwin::hil::BusStats stats_;
+};
+
+struct Fixture {
+  WalkConfig config;
+  std::unique_ptr<WalkLoop> loop;
+  FakeRobot robot;
+  std::atomic<bool> stop{false};
+  int startup_ticks = 0;  // exchanges before the first walking tick
+
+  Fixture() {
+    std::string error;
+    loop = WalkLoop::create(config, error);
+    EXPECT_TRUE(loop) << error;
+    const double T = config.generator.preview.model.period;
+    startup_ticks = static_cast<int>(std::ceil(config.startup_move_time / T) + std::ceil(config.startup_settle_time / T));
+  }
+  WalkResult walk(const std::vector<WalkSegment>& schedule) {
+    WalkLoopOptions options;
+    options.clock = ClockMode::Lockstep;
+    options.stop = &stop;
+    return loop->run(robot, schedule, options);
+  }
+  // The standing pose: what the start-up settles on.
+  const Pose& standing() const { return robot.sent.at(startup_ticks - 1); }
+};
+
+WalkSegment forward(double vx, double seconds) { return {WalkCommand{vx, 0, 0, true}, seconds}; }
+
+double max_leg_difference(const Pose& a, const Pose& b) {
+  double d = 0;
+  for (int i = 6; i < 18; ++i) d = std::max(d, std::abs(a[i] - b[i]));
+  return d;
+}
+
+// Leg joints within this of the standing pose: standing (mid-step they are 0.2 to 0.4 rad away; the
+// COM is still settling, ~1 mrad, when the loop has come to a stand).
+constexpr double kStandingTolerance = 5e-3;
+
+// The exchanges, from `from` on, whose legs are away from the standing pose (stepping, shifting weight).
+int moving_periods(const Fixture& f, int from, double tol = 0.05) {
+  int n = 0;
+  for (std::size_t k = static_cast<std::size_t>(from); k < f.robot.sent.size(); ++k)
+    n += max_leg_difference(f.robot.sent[k], f.standing()) > tol;
+  return n;
+}
+
+}  // namespace
+
+TEST(WalkLoop, WalksTheScheduleThenStands) {
+  Fixture f;
+  const auto r = f.walk({forward(0.1, 3.0)});
+  EXPECT_EQ(r.exit_code, kExitOk);
+  EXPECT_TRUE(r.completed);
+  EXPECT_EQ(r.reason, "schedule done");
+  EXPECT_GE(r.stats.walked_s, 3.0);
+  EXPECT_LT(r.stats.walked_s, 3.0 + f.config.stop_timeout);
+  EXPECT_GE(r.stats.steps, 4);
+  EXPECT_EQ(r.stats.bus.transactions, f.robot.sent.size());
+  EXPECT_EQ(f.robot.releases, 0) << "a robot that stands keeps its torque";
+  // It walked (legs away from the standing pose) and ended in the standing pose.
+  EXPECT_GT(moving_periods(f, f.startup_ticks), 100);
+  EXPECT_LT(max_leg_difference(f.robot.sent.back(), f.standing()), kStandingTolerance);
+}
+
+TEST(WalkLoop, StopRequestFinishesTheStepAndStands) {
+  Fixture f;
+  const int stop_at = f.startup_ticks + 200;  // 2 s into a walk scheduled for 10 minutes
+  f.robot.script = [&](int n, io::RobotState&) {
+    if (n == stop_at) f.stop = true;
+    return io::HwResult{};
+  };
+  const auto r = f.walk({forward(0.1, 600)});
+  EXPECT_EQ(r.exit_code, kExitOk);
+  EXPECT_EQ(r.reason, "interrupted");
+  EXPECT_EQ(f.robot.releases, 0);
+  const int after_stop = static_cast<int>(f.robot.sent.size()) - stop_at - 1;
+  // It did not freeze mid-step (it kept stepping after the request), it was not cut off by the stop
+  // timeout, and it ended standing.
+  EXPECT_GT(moving_periods(f, stop_at + 1), 10);
+  EXPECT_LT(after_stop * f.config.generator.preview.model.period, f.config.stop_timeout);
+  EXPECT_LT(max_leg_difference(f.robot.sent.back(), f.standing()), kStandingTolerance);
+}
+
+TEST(WalkLoop, LostLinkEndsTheRunAtOnceWithExitCodeSixAndTheReason) {
+  Fixture f;
+  const int lost_at = f.startup_ticks + 50;
+  f.robot.script = [&](int n, io::RobotState&) {
+    return n >= lost_at ? io::HwResult{io::HwStatus::LinkLost, "read /dev/pts/9: Input/output error"} : io::HwResult{};
+  };
+  const auto r = f.walk({forward(0.1, 600)});
+  EXPECT_EQ(r.exit_code, kExitBus);
+  EXPECT_FALSE(r.completed);
+  EXPECT_EQ(r.reason, "lost the robot: read /dev/pts/9: Input/output error");
+  EXPECT_EQ(f.robot.sent.size(), static_cast<std::size_t>(lost_at + 1)) << "nothing is sent after the link is gone";
+  EXPECT_EQ(f.robot.releases, 0);
+}
+
+TEST(WalkLoop, LostLinkDuringStartUpSaysSo) {
+  Fixture f;
+  f.robot.script = [](int n, io::RobotState&) {
+    return n == 10 ? io::HwResult{io::HwStatus::LinkLost, "port closed"} : io::HwResult{};
+  };
+  const auto r = f.walk({forward(0.1, 5)});
+  EXPECT_EQ(r.exit_code, kExitBus);
+  EXPECT_EQ(r.reason, "lost the robot during start-up: port closed");
+  EXPECT_EQ(f.robot.sent.size(), 11u);
+}
+
+TEST(WalkLoop, BusErrorsEndTheRunOnlyWhenTheyLastMaxConsecutivePeriods) {
+  const auto failing = [](int from, int periods) {
+    return [=](int n, io::RobotState&) {
+      return n >= from && n < from + periods ? io::HwResult{io::HwStatus::BusError, "servo 12 did not answer"}
+                                             : io::HwResult{};
+    };
+  };
+  {
+    Fixture f;
+    const int n = f.config.max_consecutive_bus_failures;
+    f.robot.script = failing(f.startup_ticks + 100, n - 1);
+    const auto r = f.walk({forward(0.1, 3)});
+    EXPECT_EQ(r.exit_code, kExitOk) << r.reason;
+  }
+  {
+    Fixture f;
+    const int n = f.config.max_consecutive_bus_failures;
+    f.robot.script = failing(f.startup_ticks + 100, 100000);
+    const auto r = f.walk({forward(0.1, 600)});
+    EXPECT_EQ(r.exit_code, kExitBus);
+    EXPECT_EQ(r.reason, "lost the robot: servo 12 did not answer (" + std::to_string(n) + " periods in a row)");
+    EXPECT_EQ(f.robot.sent.size(), static_cast<std::size_t>(f.startup_ticks + 100 + n));
+  }
+}
+
+TEST(WalkLoop, FallReleasesTheTorque) {
+  Fixture f;
+  const int fall_at = f.startup_ticks + 100;
+  f.robot.script = [&](int n, io::RobotState& s) {
+    if (n >= fall_at) s.specific_force_mps2 = {-9.81 * std::sin(1.2), 0, 9.81 * std::cos(1.2)};  // lying at ~70 deg
+    return io::HwResult{};
+  };
+  const auto r = f.walk({forward(0.1, 600)});
+  EXPECT_EQ(r.exit_code, kExitFell);
+  EXPECT_TRUE(r.completed);
+  EXPECT_EQ(r.reason.rfind("fall detected (trunk tilt ", 0), 0u) << r.reason;
+  EXPECT_EQ(f.robot.releases, 1);
+  EXPECT_LT(f.robot.sent.size(), static_cast<std::size_t>(fall_at + 200)) << "the fall must end the walk";
+}
+
+TEST(WalkLoop, LogHasOneRowPerWalkingTickAlignedWithTheBus) {
+  Fixture f;
+  std::string dir = (std::filesystem::temp_directory_path() / "test_walk_loop_XXXXXX").string();
+  ASSERT_NE(::mkdtemp(dir.data()), nullptr);
+  const std::filesystem::path path = std::filesystem::path(dir) / "walk.csv";
+  std::string error;
+  ASSERT_TRUE(f.loop->open_log(path.string(), error)) << error;
+  const auto r = f.walk({forward(0.1, 2)});
+  ASSERT_EQ(r.exit_code, kExitOk) << r.reason;
+  std::ifstream in(path);
+  std::string header, line, first;
+  std::getline(in, header);
+  const auto columns = WalkLoop::log_columns();
+  EXPECT_EQ(std::count(header.begin(), header.end(), ',') + 1, static_cast<long>(columns.size()));
+  EXPECT_EQ(header.rfind("t,zmp_ref_x,", 0), 0u);
+  long rows = 0;
+  while (std::getline(in, line)) {
+    if (rows == 0) first = line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, static_cast<long>(f.robot.sent.size()) - f.startup_ticks);
+  // t_run (column 18) of the first walking row: the start-up's periods.
+  std::vector<double> v;
+  for (std::size_t p = 0, q; p <= first.size(); p = q + 1) {
+    q = first.find(',', p);
+    if (q == std::string::npos) q = first.size();
+    v.push_back(std::stod(first.substr(p, q - p)));
+  }
+  ASSERT_EQ(v.size(), columns.size());
+  EXPECT_NEAR(v[17], f.startup_ticks * f.config.generator.preview.model.period, 1e-9);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(WalkSchedule, ParsesCommandsAndPicksTheSegmentOfATime) {
+  std::string error;
+  const auto a = parse_walk_segment("0.1,0,0@2", 10, error);
+  ASSERT_TRUE(a) << error;
+  const auto b = parse_walk_segment("0,0,0.3", 5, error);
+  ASSERT_TRUE(b) << error;
+  EXPECT_EQ(a->command, (WalkCommand{0.1, 0, 0, true}));
+  EXPECT_DOUBLE_EQ(b->duration, 5);
+  EXPECT_FALSE(parse_walk_segment("0.1,0@2", 10, error));
+  EXPECT_NE(error.find("VX,VY,WZ"), std::string::npos) << error;
+  EXPECT_FALSE(parse_walk_segment("0.1,0,0@-1", 10, error));
+  const std::vector<WalkSegment> s{*a, *b};
+  EXPECT_DOUBLE_EQ(schedule_duration(s), 7);
+  EXPECT_EQ(command_at(s, 1.99), a->command);
+  EXPECT_EQ(command_at(s, 2.0), b->command);
+  EXPECT_EQ(command_at(s, 7.0), WalkCommand{});
+  EXPECT_NE(check_reachable({2.0, 0, 0, true}, WalkConfig{}.generator).find("max_forward"), std::string::npos);
+  EXPECT_EQ(check_reachable(a->command, WalkConfig{}.generator), "");
+}
