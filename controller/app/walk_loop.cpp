@@ -105,9 +105,9 @@ std::vector<std::string> WalkLoop::log_columns() {
   // Planned sole frames (walk frame): what a foot-relative CoP or ZMP error is measured against.
   for (const char* f : {"foot_l_", "foot_r_"})
     for (const char* c : {"x", "y", "z", "yaw"}) columns.push_back(std::string(f) + c);
-  // Balance modes fuzzy / lqr (zeros otherwise): the state estimate (walk frame), the trunk
-  // acceleration a_x / a_y the rules are scheduled on, the COM error X = estimate - plan per axis,
-  // and the nine rule weights w_<a_x term><a_y term> (N, Z, P; zeros in lqr).
+  // Every mode: the state estimate (walk frame), the trunk acceleration a_x / a_y the fuzzy rules are
+  // scheduled on, the COM error X = estimate - plan per axis; fuzzy only (zeros otherwise): the nine
+  // rule weights w_<a_x term><a_y term> (N, Z, P).
   for (const char* c : {"com_est_x", "com_est_y", "com_est_vx", "com_est_vy", "a_x", "a_y", "X_x_pos", "X_x_vel",
                         "X_x_acc", "X_y_pos", "X_y_vel", "X_y_acc"})
     columns.push_back(c);
@@ -154,7 +154,6 @@ bool WalkLoop::start_up(int move_ticks, int settle_ticks) {
 
 WalkLoop::BalanceTerms WalkLoop::balance_terms(const TickOutput& sent) {
   BalanceTerms b;
-  if (!closes_loop(config_.balance_mode)) return b;
   const io::RobotState& state = run_.state;
   EstimatorSensors sensors;
   for (int i = 0; i < 12; ++i) sensors.servo_angles[i] = state.position_rad[6 + i];
@@ -171,6 +170,8 @@ WalkLoop::BalanceTerms WalkLoop::balance_terms(const TickOutput& sent) {
   b.err_y = {e.com.y() - sent.com.y(), e.com_velocity.y() - sent.com_velocity.y(),
              e.com_acceleration.y() - sent.com_acceleration.y()};
   b.accel = e.trunk_acceleration;
+  // The estimate runs in every mode (the log carries it); only fuzzy / lqr feed it back.
+  if (!closes_loop(config_.balance_mode)) return b;
   if (config_.balance_mode == BalanceMode::Fuzzy) {
     const FuzzyOutput f = supervisor_.evaluate(b.accel.x(), b.accel.y(), b.err_x, b.err_y);
     b.input.u_s = f.u_s;
@@ -223,7 +224,7 @@ void WalkLoop::fill_row(double t, double t_run, const WalkCommand& command, cons
   for (const FootState* f : {&out.left_foot, &out.right_foot})
     row_.insert(row_.end(), {f->position.x(), f->position.y(), f->position.z(), f->yaw});
   const StateEstimate& e = estimator_.estimate();
-  const bool est = closes_loop(config_.balance_mode) && e.valid;
+  const bool est = e.valid;
   row_.insert(row_.end(), {est ? e.com.x() : 0.0, est ? e.com.y() : 0.0, est ? e.com_velocity.x() : 0.0,
                            est ? e.com_velocity.y() : 0.0, b.accel.x(), b.accel.y(), b.err_x(0), b.err_x(1),
                            b.err_x(2), b.err_y(0), b.err_y(1), b.err_y(2)});

@@ -113,7 +113,7 @@ class WalkLoop {
   bool exchange(const std::array<double, io::kJoints>& pose);
   // Glide to the standing pose and settle (framework start-up §6.1). false when the bus is lost.
   bool start_up(int move_ticks, int settle_ticks);
-  // Fuzzy / lqr: the state estimate from the last read (the answer to `sent`) and u_s from it.
+  // The state estimate from the last read (the answer to `sent`), every mode; u_s from it in fuzzy / lqr.
   BalanceTerms balance_terms(const TickOutput& sent);
   // Whole-robot pose for a tick: upper body held, legs compensated, IMU feedback in gyro mode.
   std::array<double, io::kJoints> pose_for(const TickOutput& out) const;

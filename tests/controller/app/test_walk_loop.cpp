@@ -209,8 +209,9 @@ TEST(WalkLoop, FallReleasesTheTorque) {
   EXPECT_LT(f.robot.sent.size(), static_cast<std::size_t>(fall_at + 200)) << "the fall must end the walk";
 }
 
-TEST(WalkLoop, LogHasOneRowPerWalkingTickAlignedWithTheBus) {
-  Fixture f;
+TEST(WalkLoop, LogHasOneRowPerWalkingTickAndTheStateEstimateInEveryMode) {
+  Fixture f;  // the default balance mode, gyro: the estimate is logged though it is not fed back
+  ASSERT_EQ(f.config.balance_mode, BalanceMode::Gyro);
   std::string dir = (std::filesystem::temp_directory_path() / "test_walk_loop_XXXXXX").string();
   ASSERT_NE(::mkdtemp(dir.data()), nullptr);
   const std::filesystem::path path = std::filesystem::path(dir) / "walk.csv";
@@ -219,26 +220,33 @@ TEST(WalkLoop, LogHasOneRowPerWalkingTickAlignedWithTheBus) {
   const auto r = f.walk({forward(0.1, 2)});
   ASSERT_EQ(r.exit_code, kExitOk) << r.reason;
   std::ifstream in(path);
-  std::string header, line, first;
+  std::string header, line;
   std::getline(in, header);
   const auto columns = WalkLoop::log_columns();
   EXPECT_EQ(std::count(header.begin(), header.end(), ',') + 1, static_cast<long>(columns.size()));
   EXPECT_EQ(header.rfind("t,zmp_ref_x,", 0), 0u);
-  long rows = 0;
+  auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(columns.begin(), columns.end(), name) - columns.begin());
+  };
+  std::vector<std::vector<double>> rows;
   while (std::getline(in, line)) {
-    if (rows == 0) first = line;
-    ++rows;
+    std::vector<double> v;
+    for (std::size_t p = 0, q; p <= line.size(); p = q + 1) {
+      q = line.find(',', p);
+      if (q == std::string::npos) q = line.size();
+      v.push_back(std::stod(line.substr(p, q - p)));
+    }
+    ASSERT_EQ(v.size(), columns.size());
+    rows.push_back(v);
   }
-  EXPECT_EQ(rows, static_cast<long>(f.robot.sent.size()) - f.startup_ticks);
-  // t_run (column 18) of the first walking row: the start-up's periods.
-  std::vector<double> v;
-  for (std::size_t p = 0, q; p <= first.size(); p = q + 1) {
-    q = first.find(',', p);
-    if (q == std::string::npos) q = first.size();
-    v.push_back(std::stod(first.substr(p, q - p)));
-  }
-  ASSERT_EQ(v.size(), columns.size());
-  EXPECT_NEAR(v[17], f.startup_ticks * f.config.generator.preview.model.period, 1e-9);
+  ASSERT_EQ(rows.size(), f.robot.sent.size() - static_cast<std::size_t>(f.startup_ticks));
+  // t_run of the first walking row: the start-up's periods.
+  EXPECT_NEAR(rows.front()[column("t_run")], f.startup_ticks * f.config.generator.preview.model.period, 1e-9);
+  // The estimate follows the robot (here: the plan, which ideal servos reproduce) forward.
+  double worst = 0;
+  for (const auto& row : rows) worst = std::max(worst, std::abs(row[column("com_est_x")] - row[column("com_ref_x")]));
+  EXPECT_GT(rows.back()[column("com_est_x")], 0.1);
+  EXPECT_LT(worst, 0.02);
   std::filesystem::remove_all(dir);
 }
 
