@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "darwin/experiment/pair_run.hpp"
+#include "darwin/experiment/plot.hpp"
 #include "darwin/experiment/run_cache.hpp"
 
 namespace darwin::experiment {
@@ -355,6 +356,37 @@ std::string summary_markdown(const PushBenchmarkConfig& c, const PushBenchmarkRe
   }
   md << "\n" << r.runs_executed << " runs executed, " << r.runs_cached << " from the cache.\n";
   return md.str();
+}
+
+std::string plot_thresholds(const PushBenchmarkConfig& c, const PushBenchmarkResult& r, const std::filesystem::path& png) {
+  PlotFigure fig;
+  fig.title = "Largest push survived (" + fmt(c.push_duration_s) + " s at the trunk, walking " + c.walk_command +
+              " m/s,m/s,rad/s; bisection to " + fmt(100 * c.bisection.tolerance) + " %)";
+  fig.columns = c.directions.size() > 1 ? 2 : 1;
+  fig.width_px = 1200, fig.height_px = c.directions.size() > 2 ? 900 : 500;
+  for (const auto& d : c.directions) {
+    PlotPanel panel;
+    panel.title = "push " + d;
+    panel.xlabel = "gait phase at the push";
+    panel.ylabel = "impulse survived (N s)";
+    panel.xtic_labels = c.phases;
+    panel.y_from_zero = true;
+    for (const auto& m : c.modes) {
+      PlotSeries s;
+      s.title = m;
+      for (std::size_t i = 0; i < c.phases.size(); ++i) {
+        double v = NAN;
+        for (const auto& cell : r.cells)
+          if (cell.mode == m && cell.direction == d && cell.phase == c.phases[i] && cell.threshold.error.empty())
+            v = cell.threshold.survived;
+        s.x.push_back(static_cast<double>(i));
+        s.y.push_back(v);
+      }
+      panel.series.push_back(std::move(s));
+    }
+    fig.panels.push_back(std::move(panel));
+  }
+  return render_plot(fig, png);
 }
 
 }  // namespace darwin::experiment

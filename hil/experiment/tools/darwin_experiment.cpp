@@ -125,6 +125,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "darwin-experiment: cannot write the results into %s\n", out.c_str());
     return 1;
   }
+  if (auto err = plot_thresholds(c, result, out / "push_thresholds.png"); !err.empty())
+    std::fprintf(stderr, "darwin-experiment: no plot: %s\n", err.c_str());
   int errors = 0;
   for (const auto& cell : result.cells) errors += !cell.threshold.error.empty();
   if (errors) std::fprintf(stderr, "darwin-experiment: %d cells could not be measured (see push_thresholds.csv)\n", errors);

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "darwin/experiment/bisection.hpp"
+#include "darwin/experiment/plot.hpp"
 #include "darwin/experiment/push_benchmark.hpp"
 #include "darwin/experiment/push_phases.hpp"
 #include "darwin/experiment/run_cache.hpp"
@@ -148,6 +149,30 @@ TEST(RunCache, KeepsAResultByItsWholeKeyAndIgnoresAHalfWrittenOne) {
   EXPECT_FALSE(RunCache({}).get("mode=fuzzy|impulse=0.8"));
   EXPECT_EQ(hash_hex("abc"), hash_hex("abc"));
   EXPECT_NE(hash_hex("abc"), hash_hex("abd"));
+}
+
+TEST(Plot, RendersAPngAndKeepsItsScript) {
+  const auto dir = fresh_dir("plot");
+  PlotFigure f;
+  f.title = "two \"quoted\" panels";
+  f.columns = 2;
+  for (const char* name : {"x", "y"}) {
+    PlotPanel p;
+    p.title = name, p.xlabel = "t (s)", p.ylabel = "m";
+    p.series.push_back({"ramp", {0, 1, 2}, {0, 1, NAN}, "lines"});
+    p.series.push_back({"steps", {0, 1, 2}, {1, 0, 1}, "steps"});
+    f.panels.push_back(p);
+  }
+  const auto png = dir / "figure.png";
+  ASSERT_EQ(render_plot(f, png), "");
+  std::ifstream in(png, std::ios::binary);
+  char magic[8] = {};
+  in.read(magic, 8);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  EXPECT_GT(std::filesystem::file_size(png), 5000u);  // axes, labels and lines, not an empty canvas
+  EXPECT_TRUE(std::filesystem::exists(dir / "figure.gp"));
+  EXPECT_NE(render_plot(f, dir / "other.png", "no-such-gnuplot").find("gnuplot-nox"), std::string::npos);
+  EXPECT_NE(render_plot(PlotFigure{}, dir / "empty.png"), "");
 }
 
 #ifdef DARWIN_SIM_EXE

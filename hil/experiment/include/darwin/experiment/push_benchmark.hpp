@@ -83,5 +83,7 @@ PushBenchmarkResult run_push_benchmark(const PushBenchmarkConfig& c,
 // The result as CSV (one row per cell) and as Markdown tables (one per direction: phases × modes).
 std::string cells_csv(const PushBenchmarkResult& r);
 std::string summary_markdown(const PushBenchmarkConfig& c, const PushBenchmarkResult& r);
+// Thresholds per phase, one line per mode, one panel per direction (PNG through gnuplot). Empty on success.
+std::string plot_thresholds(const PushBenchmarkConfig& c, const PushBenchmarkResult& r, const std::filesystem::path& png);
 
 }  // namespace darwin::experiment
