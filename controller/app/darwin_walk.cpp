@@ -41,6 +41,30 @@ void print_summary(const WalkResult& r, BalanceMode mode) {
               s.overruns, s.clamped_goals, to_string(mode), s.u_s_rms);
 }
 
+// The paper's Fig. 5 data: F (integral gain Gi), G (state gain Gx), the parameters, then Gp(l).
+void print_preview_gains_csv(const PreviewGains& g) {
+  const auto& m = g.params.model;
+  std::printf("# F = Gi = %.9g; G = Gx = [%.9g, %.9g, %.9g]; z_c = %.9g m, T = %.9g s, g = %.9g m/s^2, Q = %.9g, R = %.9g, N = %d\n",
+              g.gi, g.gx(0), g.gx(1), g.gx(2), m.com_height, m.period, m.gravity, g.params.q_error, g.params.r_input,
+              g.horizon_steps);
+  std::printf("l,t_s,gp\n");
+  for (std::size_t l = 1; l <= g.gp.size(); ++l)
+    std::printf("%zu,%.9g,%.9g\n", l, static_cast<double>(l) * m.period, g.gp[l - 1]);
+}
+
+// The paper's Fig. 8 data: u_s per axis over the trunk acceleration plane, for X = [1 cm, 0, 0].
+void print_fuzzy_surface_csv(const FuzzySupervisor& s) {
+  const Eigen::Vector3d error(0.01, 0.0, 0.0);
+  std::printf("# u_s (m/s^3) of the shipped rule base for a COM error X = [0.01 m, 0, 0] on each axis; crisp K X = %.9g\n",
+              s.crisp(error, error).x());
+  std::printf("a_x,a_y,u_s_x,u_s_y\n");
+  for (int i = -24; i <= 24; ++i)
+    for (int j = -24; j <= 24; ++j) {
+      const double ax = 0.25 * i, ay = 0.25 * j;
+      std::printf("%.4g,%.4g,%.9g,%.9g\n", ax, ay, s.surface(0, ax, ay, error), s.surface(1, ax, ay, error));
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -50,6 +74,7 @@ int main(int argc, char** argv) {
   double duration = 10.0;
   std::uint32_t baud = 1'000'000;
   bool print_gains = false;
+  std::string print_csv;
   std::string balance_arg;
   double timeout_margin_ms = 5.0;
   cli.add_option("--port", port, "serial port or pseudo-tty of the CM730 (or darwin-sim)");
@@ -69,6 +94,10 @@ int main(int argc, char** argv) {
                  "fuzzy (supervisory fuzzy u_s on the state estimate), lqr (its crisp LQR gain); overrides balance.mode")
       ->check(CLI::IsMember({"preview", "gyro", "fuzzy", "lqr"}));
   cli.add_flag("--print-gains", print_gains, "print the preview-control gains and the DARE residual, then exit");
+  cli.add_option("--print-csv", print_csv,
+                 "print, as CSV, preview-gains (Gp(l) against preview time; F = Gi and G = Gx in the header) or "
+                 "fuzzy-surface (the supervisor's u_s over a_x, a_y for a 1 cm COM error), then exit")
+      ->check(CLI::IsMember({"preview-gains", "fuzzy-surface"}));
   try {
     cli.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -87,6 +116,16 @@ int main(int argc, char** argv) {
   if (!loop) return fail(kExitUsage, error);
   if (print_gains) {
     std::printf("%s\n", format_gains(loop->generator().preview().gains(), 16).c_str());
+    return kExitOk;
+  }
+  if (print_csv == "preview-gains") {
+    print_preview_gains_csv(loop->generator().preview().gains());
+    return kExitOk;
+  }
+  if (print_csv == "fuzzy-surface") {
+    auto supervisor = FuzzySupervisor::create(cfg.fuzzy);
+    if (!supervisor) return fail(kExitUsage, "config: fuzzy: " + supervisor.error());
+    print_fuzzy_surface_csv(*supervisor);
     return kExitOk;
   }
   if (port.empty()) return fail(kExitUsage, "--port is required (the CM730's serial port or darwin-sim's pty)");

@@ -9,7 +9,9 @@ add_library(darwin_experiment STATIC
   src/push_phases.cpp
   src/run_cache.cpp
   src/push_benchmark.cpp
-  src/plot.cpp)
+  src/plot.cpp
+  src/scenario_text.cpp
+  src/paper_experiment.cpp)
 target_include_directories(darwin_experiment PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(darwin_experiment PRIVATE yaml-cpp Threads::Threads)
 target_compile_features(darwin_experiment PUBLIC cxx_std_20)

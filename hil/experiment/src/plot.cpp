@@ -1,5 +1,6 @@
 #include "darwin/experiment/plot.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -15,6 +16,10 @@ namespace {
 std::string quoted(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
+    if (c == '\n') {  // a line break in a title
+      out += "\\n";
+      continue;
+    }
     if (c == '"' || c == '\\') out += '\\';
     out += c;
   }
@@ -33,9 +38,17 @@ std::string render_plot(const PlotFigure& f, const std::filesystem::path& png, c
     for (std::size_t s = 0; s < f.panels[p].series.size(); ++s) {
       const auto& ser = f.panels[p].series[s];
       gp << "$d" << p << "_" << s << " << EOD\n";
-      for (std::size_t i = 0; i < std::min(ser.x.size(), ser.y.size()); ++i)
-        if (std::isfinite(ser.x[i]) && std::isfinite(ser.y[i])) gp << ser.x[i] << ' ' << ser.y[i] << '\n';
-        else gp << '\n';  // a gap in the line
+      if (f.panels[p].surface) {
+        // gnuplot's grid format: one block per x value, blocks separated by a blank line.
+        for (std::size_t i = 0; i < std::min({ser.x.size(), ser.y.size(), ser.z.size()}); ++i) {
+          if (i > 0 && ser.x[i] != ser.x[i - 1]) gp << '\n';
+          gp << ser.x[i] << ' ' << ser.y[i] << ' ' << ser.z[i] << '\n';
+        }
+      } else {
+        for (std::size_t i = 0; i < std::min(ser.x.size(), ser.y.size()); ++i)
+          if (std::isfinite(ser.x[i]) && std::isfinite(ser.y[i])) gp << ser.x[i] << ' ' << ser.y[i] << '\n';
+          else gp << '\n';  // a gap in the line
+      }
       gp << "EOD\n";
     }
   const int columns = std::max(1, f.columns);
@@ -56,6 +69,13 @@ std::string render_plot(const PlotFigure& f, const std::filesystem::path& png, c
       gp << "set xtics autofreq norotate\nset autoscale x\n";
     }
     gp << (panel.y_from_zero ? "set yrange [0:*]\n" : "set autoscale y\n");
+    if (panel.surface) {
+      gp << "set view map\nset pm3d at b\nset cblabel " << quoted(panel.zlabel) << "\nunset surface\nsplot ";
+      if (panel.series.empty()) gp << "NaN notitle\n";
+      else gp << "$d" << p << "_0 using 1:2:3 with pm3d title " << quoted(panel.series[0].title) << "\n";
+      gp << "unset view\nunset pm3d\nset surface\n";
+      continue;
+    }
     gp << "plot ";
     for (std::size_t s = 0; s < panel.series.size(); ++s)
       gp << (s ? ", " : "") << "$d" << p << "_" << s << " using 1:2 with " << panel.series[s].style << " title "

@@ -1,7 +1,5 @@
 #include "darwin/experiment/push_benchmark.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -14,6 +12,7 @@
 #include "darwin/experiment/pair_run.hpp"
 #include "darwin/experiment/plot.hpp"
 #include "darwin/experiment/run_cache.hpp"
+#include "darwin/experiment/scenario_text.hpp"
 
 namespace darwin::experiment {
 
@@ -28,13 +27,6 @@ std::string fmt(double v, const char* f = "%.6g") {
 std::string first_line(const std::string& text) {
   const auto end = text.find('\n');
   return end == std::string::npos ? text : text.substr(0, end);
-}
-
-std::array<double, 3> direction_vector(const std::string& d) {
-  if (d == "+y") return {0, 1, 0};
-  if (d == "-y") return {0, -1, 0};
-  if (d == "+x") return {1, 0, 0};
-  return {-1, 0, 0};
 }
 
 double number(const RunValues& v, const std::string& k) {
@@ -54,29 +46,7 @@ struct Sweep {
 
   Sweep(const PushBenchmarkConfig& config) : c(config), cache(config.cache_dir) {}
 
-  std::string scenario_with(const std::vector<std::pair<double, std::array<double, 3>>>& pushes) const {
-    YAML::Node root = YAML::Load(base_yaml);
-    root.remove("pushes");
-    root.remove("end_time");
-    if (!pushes.empty()) {
-      YAML::Node list(YAML::NodeType::Sequence);
-      for (const auto& [time, force] : pushes) {
-        YAML::Node p;
-        p["time"] = time;
-        p["duration"] = c.push_duration_s;
-        for (double f : force) p["force"].push_back(f);
-        for (double x : c.push_point_m) p["point"].push_back(x);
-        p["force"].SetStyle(YAML::EmitterStyle::Flow);
-        p["point"].SetStyle(YAML::EmitterStyle::Flow);
-        list.push_back(p);
-      }
-      root["pushes"] = list;
-    }
-    YAML::Emitter out;
-    out.SetDoublePrecision(17);
-    out << root;
-    return std::string(out.c_str()) + "\n";
-  }
+  std::string scenario_with(const std::vector<ScenarioPush>& pushes) const { return scenario_with_pushes(base_yaml, pushes); }
 
   PairRunResult run(const std::string& tag, const std::string& scenario, const std::vector<std::string>& walk_args) {
     PairRunSpec spec;
@@ -119,10 +89,12 @@ struct Sweep {
       out.peak_com_jerk = number(*hit, "peak_com_jerk");
       return out;
     }
-    auto force = direction_vector(direction);
-    for (double& f : force) f *= impulse / c.push_duration_s;
-    std::vector<std::pair<double, std::array<double, 3>>> pushes;
-    if (impulse > 0) pushes.push_back({push_sim_time, force});
+    std::vector<ScenarioPush> pushes;
+    if (impulse > 0) {
+      ScenarioPush p{push_sim_time, c.push_duration_s, push_direction(direction), c.push_point_m};
+      for (double& f : p.force_n) f *= impulse / c.push_duration_s;
+      pushes.push_back(p);
+    }
     const std::string seconds = fmt(end_controller - walk_start, "%.3f");
     std::vector<std::string> walk_args{"--balance", mode};
     if (phase.standing) walk_args.insert(walk_args.end(), {"--duration", seconds});
@@ -198,16 +170,8 @@ PushBenchmarkResult run_push_benchmark(const PushBenchmarkConfig& c, const std::
     return result;
   }
   Sweep sweep(c);
-  try {
-    YAML::Node base = YAML::LoadFile(c.base_scenario.string());
-    base.remove("pushes");
-    YAML::Emitter e;
-    e << base;
-    sweep.base_yaml = e.c_str();
-  } catch (const YAML::Exception& ex) {
-    result.error = c.base_scenario.string() + ": " + ex.what();
-    return result;
-  }
+  sweep.base_yaml = load_base_scenario(c.base_scenario, result.error);
+  if (!result.error.empty()) return result;
   std::ostringstream fixed;
   fixed << "push-v1|sim=" << file_fingerprint(c.sim_exe) << "|walk=" << file_fingerprint(c.walk_exe)
         << "|scenario=" << hash_hex(sweep.base_yaml)

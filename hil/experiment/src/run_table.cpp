@@ -19,7 +19,10 @@ Table read_csv(const std::filesystem::path& path) {
   Table t;
   std::ifstream in(path);
   std::string line;
-  if (!std::getline(in, line)) return t;
+  // Leading '#' lines are comments (e.g. the parameters darwin-walk --print-csv states first).
+  do {
+    if (!std::getline(in, line)) return t;
+  } while (!line.empty() && line[0] == '#');
   std::vector<std::string> names;
   std::stringstream hs(line);
   for (std::string n; std::getline(hs, n, ',');) names.push_back(n);

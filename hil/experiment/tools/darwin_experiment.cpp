@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "darwin/experiment/paper_experiment.hpp"
 #include "darwin/experiment/push_benchmark.hpp"
 
 namespace {
@@ -52,6 +53,24 @@ bool write_file(const std::filesystem::path& path, const std::string& text) {
 int main(int argc, char** argv) {
   CLI::App cli{"darwin-experiment: experiments on darwin-walk driving darwin-sim's ODE DARwIn-OP (lockstep, over a pty)"};
   cli.require_subcommand(1);
+  auto* paper = cli.add_subcommand("paper", "the paper's figures (5, 6, 8-12) as PNG + CSV from this project's controller and simulator");
+  PaperExperimentConfig pc;
+  std::string paper_out = "experiment-out/paper";
+  pc.base_scenario = std::filesystem::path(DARWIN_ASSETS_DIR) / "scenarios" / "push-sideways.yaml";
+  paper->add_option("--out", paper_out, "output folder (default experiment-out/paper)");
+  paper->add_option("--walk", pc.walk_command, "walk command VX,VY,WZ (default 0.1,0,0)");
+  paper->add_option("--seconds", pc.walk_s, "walk duration (s; default 10)")->check(CLI::Range(4.0, 600.0));
+  paper->add_option("--push-impulse", pc.push_impulse_Ns, "the sideways push of Figs 11-12 (N*s; default 0.8)")->check(CLI::Range(0.001, 100.0));
+  paper->add_option("--push-direction", pc.push_direction, "+y (default), -y, +x or -x")->check(CLI::IsMember({"+y", "-y", "+x", "-x"}));
+  paper->add_option("--baseline", pc.baseline_mode, "the controller of Figs 6, 9, 11 (default preview)")
+      ->check(CLI::IsMember({"preview", "gyro", "fuzzy", "lqr"}));
+  paper->add_option("--compare", pc.fuzzy_mode, "the controller of Figs 10, 12 (default fuzzy)")
+      ->check(CLI::IsMember({"preview", "gyro", "fuzzy", "lqr"}));
+  paper->add_option("--scenario", pc.base_scenario, "base scenario (start pose, conditions); its pushes are replaced")->check(CLI::ExistingFile);
+  paper->add_option("--config", pc.controller_config, "darwin-walk --config")->check(CLI::ExistingFile);
+  paper->add_option("--sim-arg", pc.sim_args, "extra darwin-sim argument (repeatable)");
+  paper->add_option("--walk-arg", pc.walk_args, "extra darwin-walk argument (repeatable)");
+
   auto* push = cli.add_subcommand("push", "push-recovery benchmark: the largest impulse survived per mode, direction and gait phase");
   PushBenchmarkConfig c;
   std::string modes = "preview,gyro,fuzzy,lqr", directions = "+y,-y,+x,-x", phases, out_dir = "experiment-out/push";
@@ -81,8 +100,10 @@ int main(int argc, char** argv) {
   push->add_option("--out", out_dir, "output folder: push_thresholds.csv, push_summary.md, cache/ (default experiment-out/push)");
   push->add_flag("--no-cache", no_cache, "rerun every run (results are still not written to the cache)");
   push->add_flag("--keep-runs", c.keep_runs, "keep every run's logs under OUT/runs/");
-  push->add_option("--sim", sim_exe, "darwin-sim executable (default: beside this program, the build tree, PATH)");
-  push->add_option("--walk-exe", walk_exe, "darwin-walk executable (default: as --sim)");
+  for (auto* sub : {paper, push}) {
+    sub->add_option("--sim", sim_exe, "darwin-sim executable (default: beside this program, the build tree, PATH)");
+    sub->add_option("--walk-exe", walk_exe, "darwin-walk executable (default: as --sim)");
+  }
   push->add_flag("--smoke", smoke, "a quick check of the chain: gyro, +y, the paper's time, 30 % bracket, no comparison");
   try {
     cli.parse(argc, argv);
@@ -94,6 +115,24 @@ int main(int argc, char** argv) {
   }
   c.sim_exe = sim_exe.empty() ? find_program("darwin-sim", "sim/app") : sim_exe;
   c.walk_exe = walk_exe.empty() ? find_program("darwin-walk", "controller/app") : walk_exe;
+  if (paper->parsed()) {
+    pc.sim_exe = c.sim_exe, pc.walk_exe = c.walk_exe, pc.out_dir = paper_out;
+    if (auto err = check(pc); !err.empty()) {
+      std::fprintf(stderr, "darwin-experiment: %s\n", err.c_str());
+      return 2;
+    }
+    const auto r = run_paper_experiment(pc, [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); });
+    if (!r.error.empty()) {
+      std::fprintf(stderr, "darwin-experiment: %s\n", r.error.c_str());
+      return 1;
+    }
+    int failed = 0;
+    for (const auto& f : r.figures) {
+      if (f.error.empty()) std::printf("%s  %s\n", f.png.c_str(), f.title.c_str());
+      else std::printf("%s  FAILED: %s\n", f.name.c_str(), f.error.c_str()), ++failed;
+    }
+    return failed ? 1 : 0;
+  }
   c.modes = split_list(modes);
   c.directions = split_list(directions);
   if (!phases.empty()) c.phases = split_list(phases);

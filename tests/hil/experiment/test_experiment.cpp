@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "darwin/experiment/bisection.hpp"
+#include "darwin/experiment/paper_experiment.hpp"
 #include "darwin/experiment/plot.hpp"
 #include "darwin/experiment/push_benchmark.hpp"
 #include "darwin/experiment/push_phases.hpp"
@@ -159,8 +160,8 @@ TEST(Plot, RendersAPngAndKeepsItsScript) {
   for (const char* name : {"x", "y"}) {
     PlotPanel p;
     p.title = name, p.xlabel = "t (s)", p.ylabel = "m";
-    p.series.push_back({"ramp", {0, 1, 2}, {0, 1, NAN}, "lines"});
-    p.series.push_back({"steps", {0, 1, 2}, {1, 0, 1}, "steps"});
+    p.series.push_back({"ramp", {0, 1, 2}, {0, 1, NAN}, {}, "lines"});
+    p.series.push_back({"steps", {0, 1, 2}, {1, 0, 1}, {}, "steps"});
     f.panels.push_back(p);
   }
   const auto png = dir / "figure.png";
@@ -204,6 +205,41 @@ TEST(PushBenchmark, OneCellMeasuredThenResumedFromTheCache) {
   EXPECT_EQ(second.runs_executed, 1);  // only the undisturbed reference walk (its phases are not cached)
   EXPECT_EQ(second.cells[0].threshold.survived, cell.threshold.survived);
   EXPECT_EQ(second.cells[0].threshold.failed, cell.threshold.failed);
+  std::filesystem::remove_all(dir);
+}
+
+// The paper's figures from a short walk: every figure has its PNG and the CSV behind it, and the CSVs
+// hold what the figures claim (the preview gains decay towards zero, the fuzzy surface is the crisp
+// gain times the rule scale at the centre, the pushed walk's data cover the push).
+TEST(PaperExperiment, WritesEveryFigureAndTheDataBehindIt) {
+  const auto dir = fresh_dir("paper");
+  PaperExperimentConfig c;
+  c.sim_exe = DARWIN_SIM_EXE, c.walk_exe = DARWIN_WALK_EXE;
+  c.base_scenario = std::filesystem::path(DARWIN_ASSETS_DIR) / "scenarios" / "push-sideways.yaml";
+  c.out_dir = dir;
+  c.walk_s = 5.0;
+  ASSERT_EQ(check(c), "");
+  const auto r = run_paper_experiment(c);
+  ASSERT_EQ(r.error, "");
+  ASSERT_EQ(r.figures.size(), 7u);
+  for (const auto& f : r.figures) {
+    EXPECT_EQ(f.error, "") << f.name;
+    EXPECT_GT(std::filesystem::file_size(f.png), 5000u) << f.name;
+    EXPECT_GT(read_csv(f.csv).rows, 10u) << f.name;
+  }
+  const auto gains = read_csv(dir / "fig5_preview_gains.csv");
+  EXPECT_LT(std::abs(gains.col("gp").back()), 0.01 * std::abs(gains.col("gp").front()));
+  const auto surface = read_csv(dir / "fig8_fuzzy_surface.csv");
+  double centre = NAN;
+  for (std::size_t i = 0; i < surface.rows; ++i)
+    if (surface.col("a_x")[i] == 0 && surface.col("a_y")[i] == 0) centre = surface.col("u_s_x")[i];
+  EXPECT_GT(centre, 0);  // a positive gain opposes the error
+  const auto pushed = read_csv(dir / "fig11_push_preview.csv");
+  EXPECT_GT(pushed.col("t_s").back(), 4.5);  // the walk reaches past the push (about 4.4 s)
+  EXPECT_NE(r.figures[6].title.find("push +y 0.8 N s"), std::string::npos) << r.figures[6].title;
+  PaperExperimentConfig bad = c;
+  bad.push_direction = "sideways";
+  EXPECT_NE(check(bad).find("sideways"), std::string::npos);
   std::filesystem::remove_all(dir);
 }
 

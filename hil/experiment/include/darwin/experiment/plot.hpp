@@ -10,6 +10,7 @@ namespace darwin::experiment {
 struct PlotSeries {
   std::string title;
   std::vector<double> x, y;
+  std::vector<double> z;              // surface panels only: z over the grid (x, y)
   std::string style = "linespoints";  // gnuplot "with" style: lines, points, linespoints, steps
 };
 
@@ -18,6 +19,10 @@ struct PlotPanel {
   std::vector<PlotSeries> series;
   std::vector<std::string> xtic_labels;  // if set: category axis, label i at x = i
   bool y_from_zero = false;              // y axis starts at 0 (magnitudes)
+  // A surface z(x, y) as a colour map with contours (its first series; points ordered x-major, a
+  // grid), instead of lines; zlabel names z.
+  bool surface = false;
+  std::string zlabel;
 };
 
 struct PlotFigure {

@@ -20,7 +20,7 @@ struct Table {
   bool has(const std::string& name) const { return columns.count(name) != 0; }
 };
 
-// An empty Table if the file cannot be read or has no header.
+// An empty Table if the file cannot be read or has no header. Leading lines starting with '#' are skipped.
 Table read_csv(const std::filesystem::path& path);
 
 // The point (px, py) in the planar frame at (x, y) with heading yaw (world x/y rotated by -yaw).
