@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -170,6 +172,8 @@ PushBenchmarkResult run_push_benchmark(const PushBenchmarkConfig& c, const std::
     return result;
   }
   Sweep sweep(c);
+  const auto began = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - began).count(); };
   sweep.base_yaml = load_base_scenario(c.base_scenario, result.error);
   if (!result.error.empty()) return result;
   std::ostringstream fixed;
@@ -219,13 +223,15 @@ PushBenchmarkResult run_push_benchmark(const PushBenchmarkConfig& c, const std::
   std::map<std::string, PushPhase> phase_by_name;
   for (const auto& p : phases_of[0]) phase_by_name[p.name] = p;
 
-  for (const auto& m : c.modes)
-    for (const auto& d : c.directions)
-      for (const auto& p : c.phases) {
-        PushCell cell{m, d, p, phase_by_name[p].controller_time + sweep.period, {}, {}};
-        result.cells.push_back(cell);
-      }
-  std::atomic<int> done{0};
+  if (c.measure_cells)
+    for (const auto& m : c.modes)
+      for (const auto& d : c.directions)
+        for (const auto& p : c.phases) {
+          PushCell cell{m, d, p, phase_by_name[p].controller_time + sweep.period, {}, {}};
+          result.cells.push_back(cell);
+        }
+  std::atomic<int> done{0}, failed{0};
+  const double cells_began = elapsed();
   parallel_for(c.jobs, result.cells.size(), [&](std::size_t i) {
     auto& cell = result.cells[i];
     const PushPhase& phase = phase_by_name[cell.phase];
@@ -243,9 +249,13 @@ PushBenchmarkResult run_push_benchmark(const PushBenchmarkConfig& c, const std::
         },
         c.bisection, [&] { return last_error; });
     if (cell.threshold.survived > 0) cell.at_threshold = runs[cell.threshold.survived];
-    say("[" + std::to_string(++done) + "/" + std::to_string(result.cells.size()) + "] " + cell.mode + " " + cell.direction +
-        " " + cell.phase + ": " + fmt(cell.threshold.survived, "%.3f") + " N*s survived, " +
-        fmt(cell.threshold.failed, "%.3f") + " fell (" + std::to_string(cell.threshold.trials) + " runs)" +
+    failed += !cell.threshold.error.empty();
+    const int n = ++done, total = static_cast<int>(result.cells.size());
+    const double spent = elapsed() - cells_began, left = spent / n * (total - n);
+    say("[" + std::to_string(n) + "/" + std::to_string(total) + ", " + std::to_string(failed.load()) + " failed, " +
+        fmt(elapsed(), "%.0f") + " s, ~" + fmt(left, "%.0f") + " s left] " + cell.mode + " " + cell.direction + " " +
+        cell.phase + ": " + fmt(cell.threshold.survived, "%.3f") + " N*s survived, " + fmt(cell.threshold.failed, "%.3f") +
+        " fell (" + std::to_string(cell.threshold.trials) + " runs)" +
         (cell.threshold.error.empty() ? "" : "; ERROR " + cell.threshold.error));
   });
 
@@ -260,8 +270,58 @@ PushBenchmarkResult run_push_benchmark(const PushBenchmarkConfig& c, const std::
   }
   result.runs_executed = sweep.executed;
   result.runs_cached = sweep.cached;
+  result.wall_s = elapsed();
   return result;
 }
+
+namespace {
+
+// A free-text CSV field: quoted, inner quotes and line breaks replaced (one line per row).
+std::string csv_text(std::string s) {
+  for (char& ch : s)
+    if (ch == '"') ch = '\'';
+    else if (ch == '\n') ch = ' ';
+  return "\"" + s + "\"";
+}
+
+// The fields of one CSV line (double-quoted fields may hold commas).
+std::vector<std::string> csv_fields(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (char ch : line) {
+    if (ch == '"') quoted = !quoted;
+    else if (ch == ',' && !quoted) out.emplace_back();
+    else out.back() += ch;
+  }
+  return out;
+}
+
+// Rows of a CSV file as name -> text maps; false if missing or a row has the wrong width.
+bool read_rows(const std::filesystem::path& path, std::vector<std::map<std::string, std::string>>& rows, std::string& error) {
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) {
+    error = path.string() + ": missing or empty";
+    return false;
+  }
+  const auto names = csv_fields(line);
+  for (int n = 2; std::getline(in, line); ++n) {
+    const auto f = csv_fields(line);
+    if (f.size() != names.size()) {
+      error = path.string() + ":" + std::to_string(n) + ": " + std::to_string(f.size()) + " fields, expected " +
+              std::to_string(names.size());
+      return false;
+    }
+    std::map<std::string, std::string> row;
+    for (std::size_t i = 0; i < f.size(); ++i) row[names[i]] = f[i];
+    rows.push_back(std::move(row));
+  }
+  return true;
+}
+
+double to_number(const std::string& s) { return s == "nan" || s.empty() ? NAN : std::strtod(s.c_str(), nullptr); }
+
+}  // namespace
 
 std::string cells_csv(const PushBenchmarkResult& r) {
   std::string out =
@@ -272,7 +332,7 @@ std::string cells_csv(const PushBenchmarkResult& r) {
            fmt(c.threshold.survived, "%.4f") + "," + fmt(c.threshold.failed, "%.4f") + "," +
            std::to_string(c.threshold.trials) + "," + (c.threshold.below_minimum ? "1" : "0") + "," +
            (c.threshold.above_maximum ? "1" : "0") + "," + fmt(1000 * c.at_threshold.tracking_rms_m, "%.2f") + "," +
-           fmt(c.at_threshold.peak_com_jerk, "%.3f") + ",\"" + c.threshold.error + "\"\n";
+           fmt(c.at_threshold.peak_com_jerk, "%.3f") + "," + csv_text(c.threshold.error) + "\n";
   }
   return out;
 }
@@ -318,7 +378,9 @@ std::string summary_markdown(const PushBenchmarkConfig& c, const PushBenchmarkRe
          << (cmp.run.ran ? (cmp.run.survived ? "yes" : "no") : "error: " + cmp.run.error) << " | "
          << fmt(1000 * cmp.run.tracking_rms_m, "%.1f") << " | " << fmt(cmp.run.peak_com_jerk, "%.2f") << " |\n";
   }
-  md << "\n" << r.runs_executed << " runs executed, " << r.runs_cached << " from the cache.\n";
+  if (r.runs_executed + r.runs_cached > 0)
+    md << "\n" << r.runs_executed << " runs executed, " << r.runs_cached << " from the cache, in " << fmt(r.wall_s, "%.0f")
+       << " s wall time.\n";
   return md.str();
 }
 
@@ -351,6 +413,114 @@ std::string plot_thresholds(const PushBenchmarkConfig& c, const PushBenchmarkRes
     fig.panels.push_back(std::move(panel));
   }
   return render_plot(fig, png);
+}
+
+std::string references_csv(const PushBenchmarkResult& r) {
+  std::string out = "mode,tracking_rms_mm,single_support_rms_mm,double_support_rms_mm,fell,error\n";
+  for (const auto& ref : r.references)
+    out += ref.mode + "," + fmt(1000 * ref.tracking_rms_m, "%.2f") + "," + fmt(1000 * ref.single_support_rms_m, "%.2f") + "," +
+           fmt(1000 * ref.double_support_rms_m, "%.2f") + "," + (ref.fell ? "1" : "0") + "," + csv_text(ref.error) + "\n";
+  return out;
+}
+
+std::string comparisons_csv(const PushBenchmarkResult& r) {
+  std::string out = "mode,direction,ran,survived,tracking_rms_mm,peak_com_jerk_mps3,error\n";
+  for (const auto& cmp : r.comparisons)
+    out += cmp.mode + "," + cmp.direction + "," + (cmp.run.ran ? "1" : "0") + "," + (cmp.run.survived ? "1" : "0") + "," +
+           fmt(1000 * cmp.run.tracking_rms_m, "%.2f") + "," + fmt(cmp.run.peak_com_jerk, "%.3f") + "," +
+           csv_text(cmp.run.error) + "\n";
+  return out;
+}
+
+std::string write_push_results(const PushBenchmarkConfig& c, const PushBenchmarkResult& r, const std::filesystem::path& dir,
+                               std::string& warning) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  auto write = [&](const std::string& name, const std::string& text) {
+    const auto path = dir / name, tmp = dir / (name + ".tmp");
+    {
+      std::ofstream out(tmp);
+      out << text;
+      if (!out.flush()) return false;
+    }
+    std::filesystem::rename(tmp, path, ec);
+    return !ec;
+  };
+  for (const auto& [name, text] : {std::pair{"push_thresholds.csv", cells_csv(r)}, std::pair{"push_references.csv", references_csv(r)},
+                                   std::pair{"push_comparisons.csv", comparisons_csv(r)},
+                                   std::pair{"push_summary.md", summary_markdown(c, r)}})
+    if (!write(name, text)) return "cannot write " + (dir / name).string();
+  if (!r.cells.empty()) warning = plot_thresholds(c, r, dir / "push_thresholds.png");
+  return {};
+}
+
+bool read_push_results(const std::filesystem::path& dir, PushBenchmarkResult& into, std::string& error) {
+  std::vector<std::map<std::string, std::string>> cells, refs, cmps;
+  if (!read_rows(dir / "push_thresholds.csv", cells, error) || !read_rows(dir / "push_references.csv", refs, error) ||
+      !read_rows(dir / "push_comparisons.csv", cmps, error))
+    return false;
+  try {
+    for (auto& row : cells) {
+      PushCell cell;
+      cell.mode = row.at("mode"), cell.direction = row.at("direction"), cell.phase = row.at("phase");
+      cell.push_time_s = to_number(row.at("push_time_s"));
+      cell.threshold.survived = to_number(row.at("survived_Ns"));
+      cell.threshold.failed = to_number(row.at("failed_Ns"));
+      cell.threshold.trials = std::atoi(row.at("runs").c_str());
+      cell.threshold.below_minimum = row.at("below_minimum") == "1";
+      cell.threshold.above_maximum = row.at("above_maximum") == "1";
+      cell.threshold.error = row.at("error");
+      cell.at_threshold.tracking_rms_m = to_number(row.at("tracking_rms_mm")) / 1000;
+      cell.at_threshold.peak_com_jerk = to_number(row.at("peak_com_jerk_mps3"));
+      into.cells.push_back(cell);
+    }
+    for (auto& row : refs) {
+      ModeReference ref;
+      ref.mode = row.at("mode");
+      ref.tracking_rms_m = to_number(row.at("tracking_rms_mm")) / 1000;
+      ref.single_support_rms_m = to_number(row.at("single_support_rms_mm")) / 1000;
+      ref.double_support_rms_m = to_number(row.at("double_support_rms_mm")) / 1000;
+      ref.fell = row.at("fell") == "1";
+      ref.error = row.at("error");
+      into.references.push_back(ref);
+    }
+    for (auto& row : cmps) {
+      ComparisonRun cmp;
+      cmp.mode = row.at("mode"), cmp.direction = row.at("direction");
+      cmp.run.ran = row.at("ran") == "1", cmp.run.survived = row.at("survived") == "1";
+      cmp.run.tracking_rms_m = to_number(row.at("tracking_rms_mm")) / 1000;
+      cmp.run.peak_com_jerk = to_number(row.at("peak_com_jerk_mps3"));
+      cmp.run.error = row.at("error");
+      into.comparisons.push_back(cmp);
+    }
+  } catch (const std::out_of_range&) {
+    error = dir.string() + ": a results file lacks a column";
+    return false;
+  }
+  return true;
+}
+
+PushBenchmarkResult merge_push_results(const PushBenchmarkConfig& c, const PushBenchmarkResult& parts) {
+  PushBenchmarkResult out;
+  for (const auto& m : c.modes) {
+    for (const auto& ref : parts.references)
+      if (ref.mode == m) {
+        out.references.push_back(ref);
+        break;
+      }
+    for (const auto& cmp : parts.comparisons)
+      if (cmp.mode == m) out.comparisons.push_back(cmp);
+    if (!c.measure_cells) continue;
+    for (const auto& d : c.directions)
+      for (const auto& p : c.phases) {
+        PushCell cell{m, d, p, NAN, {}, {}};
+        cell.threshold.error = "not measured";
+        for (const auto& have : parts.cells)
+          if (have.mode == m && have.direction == d && have.phase == p) cell = have;
+        out.cells.push_back(cell);
+      }
+  }
+  return out;
 }
 
 }  // namespace darwin::experiment

@@ -7,8 +7,9 @@ if(TARGET darwin-walk AND TARGET darwin-sim)
   target_compile_definitions(test_experiment PRIVATE
     DARWIN_SIM_EXE="$<TARGET_FILE:darwin-sim>"
     DARWIN_WALK_EXE="$<TARGET_FILE:darwin-walk>"
+    DARWIN_EXPERIMENT_EXE="$<TARGET_FILE:darwin-experiment>"
     DARWIN_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
-  add_dependencies(test_experiment darwin-walk darwin-sim)
+  add_dependencies(test_experiment darwin-walk darwin-sim darwin-experiment)
 endif()
 gtest_discover_tests(test_experiment DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
 

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
+#include <sstream>
 
 #include "darwin/experiment/bisection.hpp"
 #include "darwin/experiment/paper_experiment.hpp"
@@ -240,6 +242,40 @@ TEST(PaperExperiment, WritesEveryFigureAndTheDataBehindIt) {
   PaperExperimentConfig bad = c;
   bad.push_direction = "sideways";
   EXPECT_NE(check(bad).find("sideways"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+// A sweep split into jobs (--emit-jobs), run through GNU parallel and merged (collect) gives the same
+// table as the sweep run in one process.
+TEST(PushBenchmark, SplitThroughGnuParallelGivesTheSameTable) {
+  if (std::system("command -v parallel > /dev/null") != 0) GTEST_SKIP() << "GNU parallel is not installed (.ci/install-deps installs it)";
+  const auto dir = fresh_dir("split");
+  const std::string exe = DARWIN_EXPERIMENT_EXE;
+  const std::string grid = " push --modes gyro --directions +y --phases paper,ss_left_mid --tolerance 0.3 --compare-impulse 0.8";
+  ASSERT_EQ(std::system((exe + grid + " --jobs 2 --out " + (dir / "direct").string() + " > /dev/null 2>&1").c_str()), 0);
+  const auto jobs = dir / "jobs.txt";
+  ASSERT_EQ(std::system((exe + grid + " --out " + (dir / "split").string() + " --emit-jobs " + jobs.string() + " 2> /dev/null").c_str()), 0);
+  int lines = 0;
+  {
+    std::ifstream in(jobs);
+    for (std::string l; std::getline(in, l);) ++lines;
+  }
+  EXPECT_EQ(lines, 3);  // two cells and the comparison
+  ASSERT_EQ(std::system(("parallel --jobs 2 < " + jobs.string() + " 2> /dev/null").c_str()), 0);
+  ASSERT_EQ(std::system((exe + " collect " + (dir / "split").string() + " > /dev/null 2>&1").c_str()), 0);
+  auto slurp = [](const std::filesystem::path& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  for (const char* file : {"push_thresholds.csv", "push_comparisons.csv", "push_references.csv"}) {
+    const auto direct = slurp(dir / "direct" / file);
+    EXPECT_GT(direct.size(), 60u) << file;
+    EXPECT_EQ(direct, slurp(dir / "split" / file)) << file;
+  }
+  // collect on a folder that is not a sweep: one clear line, non-zero exit.
+  EXPECT_NE(std::system((exe + " collect " + dir.string() + " > /dev/null 2>&1").c_str()), 0);
   std::filesystem::remove_all(dir);
 }
 

@@ -35,6 +35,7 @@ struct PushBenchmarkConfig {
   std::filesystem::path cache_dir;  // empty: no cache
   int jobs = 1;                     // darwin-sim / darwin-walk pairs at once
   bool keep_runs = false;
+  bool measure_cells = true;        // false: only the reference walks and the comparisons (a job of a split sweep)
 };
 
 // Empty if the configuration can be run; else one line saying what is wrong.
@@ -73,6 +74,7 @@ struct PushBenchmarkResult {
   std::vector<PushCell> cells;
   std::vector<ComparisonRun> comparisons;
   int runs_executed = 0, runs_cached = 0;
+  double wall_s = 0;  // the sweep's wall time
   std::string error;  // the sweep could not start (phases not found, bad config)
 };
 
@@ -82,6 +84,19 @@ PushBenchmarkResult run_push_benchmark(const PushBenchmarkConfig& c,
 
 // The result as CSV (one row per cell) and as Markdown tables (one per direction: phases × modes).
 std::string cells_csv(const PushBenchmarkResult& r);
+std::string references_csv(const PushBenchmarkResult& r);
+std::string comparisons_csv(const PushBenchmarkResult& r);
+// Writes push_thresholds.csv, push_references.csv, push_comparisons.csv, push_summary.md and
+// push_thresholds.png into `dir` (each written whole, then renamed). Empty on success; a missing plot
+// (gnuplot) is reported in `warning` only.
+std::string write_push_results(const PushBenchmarkConfig& c, const PushBenchmarkResult& r, const std::filesystem::path& dir,
+                               std::string& warning);
+// Appends the three CSVs a sweep wrote into `dir` to `into` (cells, references, comparisons). False
+// with `error` if a file is missing or malformed.
+bool read_push_results(const std::filesystem::path& dir, PushBenchmarkResult& into, std::string& error);
+// The parts of a split sweep as one result: cells in the grid's order (a cell no job measured carries
+// the error "not measured"), one reference per mode, comparisons in mode order.
+PushBenchmarkResult merge_push_results(const PushBenchmarkConfig& c, const PushBenchmarkResult& parts);
 std::string summary_markdown(const PushBenchmarkConfig& c, const PushBenchmarkResult& r);
 // Thresholds per phase, one line per mode, one panel per direction (PNG through gnuplot). Empty on success.
 std::string plot_thresholds(const PushBenchmarkConfig& c, const PushBenchmarkResult& r, const std::filesystem::path& png);
