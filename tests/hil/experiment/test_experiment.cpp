@@ -236,6 +236,16 @@ TEST(PaperExperiment, WritesEveryFigureAndTheDataBehindIt) {
   for (std::size_t i = 0; i < surface.rows; ++i)
     if (surface.col("a_x")[i] == 0 && surface.col("a_y")[i] == 0) centre = surface.col("u_s_x")[i];
   EXPECT_GT(centre, 0);  // a positive gain opposes the error
+  // Fig. 6: on the cart-table model the preview controller's ZMP stays within 1 cm of the reference
+  // once the first second of the walk has passed.
+  const auto cart = read_csv(dir / "fig6_cart_table.csv");
+  double worst = 0;
+  for (std::size_t i = 0; i < cart.rows; ++i)
+    if (cart.col("t_s")[i] > cart.col("t_s")[0] + 1.0)
+      for (const char* axis : {"x", "y"})
+        worst = std::max(worst, std::abs(cart.col(std::string("zmp_model_") + axis)[i] - cart.col(std::string("zmp_ref_") + axis)[i]));
+  EXPECT_GT(worst, 0.0);
+  EXPECT_LT(worst, 0.01);
   const auto pushed = read_csv(dir / "fig11_push_preview.csv");
   EXPECT_GT(pushed.col("t_s").back(), 4.5);  // the walk reaches past the push (about 4.4 s)
   EXPECT_NE(r.figures[6].title.find("push +y 0.8 N s"), std::string::npos) << r.figures[6].title;
