@@ -4,6 +4,7 @@
 #include <numbers>
 #include <utility>
 
+#include "darwin/controller/body_mass.hpp"
 #include "fsr_zmp.hpp"
 
 namespace darwin::controller::app {
@@ -62,9 +63,12 @@ std::unique_ptr<WalkLoop> WalkLoop::create(const WalkConfig& cfg, std::string& e
   if (!trunk) return refuse("config: tilt_filter_time_constant: " + trunk.error());
   generator->reset();
   const TickOutput standing = generator->tick({});
-  // The estimator's lumped-mass COM model is calibrated so that the standing pose gives the pattern
-  // generator's com_offset: plan and estimate then agree on where the COM is in the torso (the model
-  // alone differs by ~1 mm, which would be a constant error X).
+  // The estimator's lumped-mass COM model is calibrated so that, standing with the arms and head as
+  // held, it gives the link-by-link mass model's COM. Calibrated to the plan's com_offset instead (the
+  // mass data with the arms down and lumped legs) it put the estimate 8.8 mm ahead of the true COM.
+  ServoAngles standing_pose = cfg.upper_body_pose_rad;
+  for (int k = 0; k < 12; ++k) standing_pose[6 + k] = standing.servo_angles[k];
+  const Eigen::Vector3d standing_com = body_com(BodyMassModel{}, standing_pose);
   StateEstimatorParams est;
   est.filter.com_height = cfg.generator.preview.model.com_height;
   est.filter.period = T;
@@ -73,7 +77,7 @@ std::unique_ptr<WalkLoop> WalkLoop::create(const WalkConfig& cfg, std::string& e
   est.leg = cfg.generator.leg;
   est.fsr_min_total = cfg.fsr.min_total_newton;
   est.com.upper_body_com =
-      calibrate_upper_body_com(est.com, est.leg, standing.left_leg, standing.right_leg, cfg.generator.com_offset);
+      calibrate_upper_body_com(est.com, est.leg, standing.left_leg, standing.right_leg, standing_com);
   auto estimator = StateEstimator::create(est);
   if (!estimator) return refuse("state estimator: " + estimator.error());
   return std::unique_ptr<WalkLoop>(new WalkLoop(cfg, std::move(*generator), std::move(*supervisor), *trunk,

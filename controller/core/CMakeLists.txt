@@ -12,6 +12,7 @@ add_library(darwin_controller_core
   src/walking_pattern_generator.cpp
   src/compliance.cpp
   src/balance.cpp
+  src/body_mass.cpp
   src/state_estimator.cpp
   src/fuzzy_supervisor.cpp
 )

@@ -13,6 +13,7 @@ if(TARGET darwin_controller_core)
     test_compliance_balance.cpp
     test_fuzzy_supervisor.cpp
     test_state_estimator.cpp
+    test_body_mass.cpp
   )
   target_link_libraries(test_controller_core PRIVATE darwin_controller_core GTest::gtest_main)
   gtest_discover_tests(test_controller_core)

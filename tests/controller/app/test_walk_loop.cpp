@@ -242,11 +242,15 @@ TEST(WalkLoop, LogHasOneRowPerWalkingTickAndTheStateEstimateInEveryMode) {
   ASSERT_EQ(rows.size(), f.robot.sent.size() - static_cast<std::size_t>(f.startup_ticks));
   // t_run of the first walking row: the start-up's periods.
   EXPECT_NEAR(rows.front()[column("t_run")], f.startup_ticks * f.config.generator.preview.model.period, 1e-9);
-  // The estimate follows the robot (here: the plan, which ideal servos reproduce) forward.
+  // The estimate follows the walk forward. The fake is no physical robot (its IMU feels none of the
+  // sway, its servos reach the compliance-offset goals), so the estimate runs ~12 mm behind and up to
+  // 15 mm beside the plan; a missing or diverging estimate is far outside that.
   double worst = 0;
-  for (const auto& row : rows) worst = std::max(worst, std::abs(row[column("com_est_x")] - row[column("com_ref_x")]));
+  for (const auto& row : rows)
+    worst = std::max(worst, std::hypot(row[column("com_est_x")] - row[column("com_ref_x")],
+                                       row[column("com_est_y")] - row[column("com_ref_y")]));
   EXPECT_GT(rows.back()[column("com_est_x")], 0.1);
-  EXPECT_LT(worst, 0.02);
+  EXPECT_LT(worst, 0.03);
   std::filesystem::remove_all(dir);
 }
 

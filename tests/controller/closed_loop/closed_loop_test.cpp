@@ -173,6 +173,141 @@ TEST(ClosedLoop, BalancePreviewWalksForward) { walk_forward_with_balance("previe
 TEST(ClosedLoop, BalanceFuzzyWalksForward) { walk_forward_with_balance("fuzzy", true); }
 TEST(ClosedLoop, BalanceLqrWalksForward) { walk_forward_with_balance("lqr", true); }
 
+// ---- state estimate: the estimated COM against the true COM while walking ------------------------
+
+namespace {
+
+// Where darwin-sim's sole frame (sole_*: bottom centre of the sole box) is from the ankle axis point the
+// plan's foot_* columns give: 1 mm back and 11 mm outward (darwin-op-model.md §6.1).
+constexpr double kSoleCentreBack = 0.001, kSoleCentreOutward = 0.011;
+
+struct ComEstimateError {
+  double common_rms_m = NAN;         // estimate vs true COM, both in the common start frame (includes slip drift)
+  double foot_relative_rms_m = NAN;  // relative to the stance foot (planned for the estimate, actual for the truth)
+  double single_support_rms_m = NAN, double_support_rms_m = NAN;
+  double foot_relative_mean_x_m = NAN, foot_relative_mean_y_m = NAN;  // bias, stance foot frame
+  long samples = 0;
+};
+
+// The state estimate logged in controller row k was made before that row's tick from the previous
+// period's read, i.e. against the plan of row k - 1 and the robot as the ground-truth row at
+// t_run[k - 1] + period (= t_run[k]) shows it. Relative to the feet: true COM minus the actual stance
+// sole's ankle point (sole_* moved by the sole-centre offset) against estimated COM minus the planned
+// stance foot (foot_*), each in its foot's heading frame, so the drift between where the robot is and
+// where the plan thinks it is does not count; in single support (row k - 1's planned foot heights differ)
+// the lower planned foot, in double support the mean over both feet. Walking periods only.
+ComEstimateError com_estimate_error(const Table& truth, const Table& controller, double period_s = 0.01) {
+  using darwin::experiment::in_heading_frame;
+  ComEstimateError out;
+  const auto &tr = controller.col("t_run"), &phase = controller.col("phase");
+  const auto &ex = controller.col("com_est_x"), &ey = controller.col("com_est_y");
+  const auto &tt = truth.col("t"), &cx = truth.col("com_x"), &cy = truth.col("com_y");
+  if (tr.size() < 2 || tt.empty()) return out;
+  const char* sides[2] = {"l", "r"};
+  double common = 0, rel[2] = {0, 0}, mean_x = 0, mean_y = 0;
+  long n_rel[2] = {0, 0};
+  for (std::size_t k = 1; k < tr.size(); ++k) {
+    const std::size_t plan = k - 1;
+    if (phase[plan] == 0) continue;  // standing
+    const auto at = std::lower_bound(tt.begin(), tt.end(), tr[plan] + period_s - 1e-6) - tt.begin();
+    const std::size_t i = std::min<std::size_t>(static_cast<std::size_t>(at), tt.size() - 1);
+    common += std::pow(ex[k] - cx[i], 2) + std::pow(ey[k] - cy[i], 2);
+    const double lz = controller.col("foot_l_z")[plan], rz = controller.col("foot_r_z")[plan];
+    const bool single = phase[plan] == 2 && lz != rz;
+    double dx = 0, dy = 0;
+    int feet = 0;
+    for (int f = 0; f < 2; ++f) {
+      if (single && (f == 0) != (lz < rz)) continue;  // not the stance foot
+      const std::string s = sides[f];
+      const double yaw = truth.col("sole_" + s + "yaw")[i], outward = f == 0 ? kSoleCentreOutward : -kSoleCentreOutward;
+      const double ankle_x = truth.col("sole_" + s + "x")[i] - (std::cos(yaw) * -kSoleCentreBack - std::sin(yaw) * outward);
+      const double ankle_y = truth.col("sole_" + s + "y")[i] - (std::sin(yaw) * -kSoleCentreBack + std::cos(yaw) * outward);
+      const auto t = in_heading_frame(cx[i], cy[i], ankle_x, ankle_y, yaw);
+      const auto e = in_heading_frame(ex[k], ey[k], controller.col("foot_" + s + "_x")[plan],
+                                      controller.col("foot_" + s + "_y")[plan], controller.col("foot_" + s + "_yaw")[plan]);
+      dx += e.first - t.first, dy += e.second - t.second, ++feet;
+    }
+    dx /= feet, dy /= feet;
+    rel[single] += dx * dx + dy * dy, ++n_rel[single];
+    mean_x += dx, mean_y += dy;
+  }
+  out.samples = n_rel[0] + n_rel[1];
+  if (!out.samples) return out;
+  const auto n = static_cast<double>(out.samples);
+  out.common_rms_m = std::sqrt(common / n);
+  out.foot_relative_rms_m = std::sqrt((rel[0] + rel[1]) / n);
+  if (n_rel[1]) out.single_support_rms_m = std::sqrt(rel[1] / static_cast<double>(n_rel[1]));
+  if (n_rel[0]) out.double_support_rms_m = std::sqrt(rel[0] / static_cast<double>(n_rel[0]));
+  out.foot_relative_mean_x_m = mean_x / n, out.foot_relative_mean_y_m = mean_y / n;
+  return out;
+}
+
+// Issue 9's acceptance: the estimated COM within 10 mm RMS of the true COM, relative to the stance
+// foot, walking forward 0.1 m/s for 10 s.
+void estimated_com_tracks_the_true_com(const std::vector<std::string>& balance) {
+  std::vector<std::string> args = balance;
+  args.insert(args.end(), {"--walk", "0.1,0,0@10"});
+  const auto run = run_walk(args);
+  ASSERT_EQ(run.exit_code, 0) << run.walk_stderr;
+  ASSERT_FALSE(fell(run.truth));
+  const auto e = com_estimate_error(run.truth, run.controller);
+  std::printf("[closed loop] estimated vs true COM, forward 0.1 m/s x 10 s, balance %s: RMS %.1f mm relative to the "
+              "stance foot (single support %.1f, double support %.1f; mean %+.1f mm x, %+.1f mm y), %.1f mm in the "
+              "common frame, over %ld periods\n",
+              balance.empty() ? "default" : balance.back().c_str(), 1000 * e.foot_relative_rms_m,
+              1000 * e.single_support_rms_m, 1000 * e.double_support_rms_m, 1000 * e.foot_relative_mean_x_m,
+              1000 * e.foot_relative_mean_y_m, 1000 * e.common_rms_m, e.samples);
+  ASSERT_GT(e.samples, 900);
+  EXPECT_LE(e.foot_relative_rms_m, 0.010);
+}
+
+}  // namespace
+
+TEST(ClosedLoop, EstimatedComWithinTenMillimetresOfTheTrueComInTheDefaultMode) { estimated_com_tracks_the_true_com({}); }
+TEST(ClosedLoop, EstimatedComWithinTenMillimetresOfTheTrueComInFuzzyMode) {
+  estimated_com_tracks_the_true_com({"--balance", "fuzzy"});
+}
+
+// The measure itself, on synthetic logs: an estimate that is right relative to the feet while the
+// robot has slipped 0.1 m forward and 0.2 m left of the plan has no foot-relative error (but the common
+// frame sees the slip); the sole-centre offset of the ground truth is not error; a 4 mm offset is.
+TEST(ComEstimateError, SlipIsNotErrorButAnOffsetIs) {
+  const double slip_x = 0.1, slip_y = 0.2;
+  auto make = [&](double offset_x, Table& ctl, Table& truth) {
+    ctl = {}, truth = {};
+    // rows: standing, single support on the left (right foot lifted), double support, double support
+    const double phases[4] = {0, 2, 1, 1}, rz[4] = {0, 0.01, 0, 0};
+    for (int k = 0; k < 4; ++k) {
+      const double t = 2.5 + 0.01 * k, com_x = 0.01 * k, com_y = 0.02;
+      ctl.columns["t_run"].push_back(t), ctl.columns["phase"].push_back(phases[k]);
+      ctl.columns["com_est_x"].push_back(com_x + offset_x), ctl.columns["com_est_y"].push_back(com_y);
+      for (auto [f, x, y, z] : {std::tuple{"l", 0.0, 0.037, 0.0}, std::tuple{"r", 0.04, -0.037, rz[k]}}) {
+        const double outward = std::string(f) == "l" ? 0.011 : -0.011;
+        ctl.columns[std::string("foot_") + f + "_x"].push_back(x), ctl.columns[std::string("foot_") + f + "_y"].push_back(y);
+        ctl.columns[std::string("foot_") + f + "_z"].push_back(z), ctl.columns[std::string("foot_") + f + "_yaw"].push_back(0);
+        truth.columns[std::string("sole_") + f + "x"].push_back(x + slip_x - 0.001);
+        truth.columns[std::string("sole_") + f + "y"].push_back(y + slip_y + outward);
+        truth.columns[std::string("sole_") + f + "yaw"].push_back(0);
+      }
+      // the truth of the read that row k's estimate was made from (row k - 1's period): t_run[k]
+      truth.columns["t"].push_back(t);
+      truth.columns["com_x"].push_back(com_x + slip_x), truth.columns["com_y"].push_back(com_y + slip_y);
+    }
+  };
+  Table ctl, truth;
+  make(0.0, ctl, truth);
+  auto e = com_estimate_error(truth, ctl);
+  EXPECT_EQ(e.samples, 2);  // rows 2 and 3 (their plans, rows 1 and 2, walk)
+  EXPECT_NEAR(e.foot_relative_rms_m, 0.0, 1e-12);
+  EXPECT_NEAR(e.common_rms_m, std::hypot(slip_x, slip_y), 1e-12);
+  make(0.004, ctl, truth);
+  e = com_estimate_error(truth, ctl);
+  EXPECT_NEAR(e.foot_relative_rms_m, 0.004, 1e-12);
+  EXPECT_NEAR(e.single_support_rms_m, 0.004, 1e-12);
+  EXPECT_NEAR(e.double_support_rms_m, 0.004, 1e-12);
+  EXPECT_NEAR(e.foot_relative_mean_x_m, 0.004, 1e-12);
+}
+
 TEST(ClosedLoop, WalksSidewaysAtFiveCentimetresPerSecond) {
   const auto run = run_walk({"--walk", "0,0.05,0@20"});
   report("sideways 0.05 m/s x 20 s", run);

@@ -67,7 +67,9 @@ class AttitudeFilter {
 // are the sums of the model's torso, neck, head and arm links (mass 1.665 kg, COM (-0.0230, 0,
 // -0.0533) m from the torso origin). In the default standing crouch this gives a whole-body COM of
 // (-0.0148, 0, -0.1223) m in the torso frame; the pattern generator assumes (-0.016, 0, -0.123).
-// calibrate_upper_body_com() moves the upper-body point so that both agree in a reference pose.
+// calibrate_upper_body_com() moves the upper-body point so that both agree in a reference pose;
+// darwin-walk calibrates against the link-by-link body_com() (body_mass.hpp) of its standing pose with
+// the arms as held, which the lumped legs (4 mm) and the zero-pose arms (6 mm) would otherwise miss.
 struct ComModelParams {
   double upper_body_mass = 1.665;                       // kg
   Eigen::Vector3d upper_body_com{-0.0230, 0.0, -0.0533};  // torso frame, m

@@ -1,0 +1,41 @@
+#pragma once
+// The DARwIn-OP's mass distribution, link by link: the torso and the 20 links its servos move, with
+// the masses and centres of mass of darwin-op-model.md §5.1 (Webots data; torso COM: the Webots value,
+// UNCONFIRMED, §5.3) and the joint anchors and axes of §5.2, all in the torso frame at the zero pose
+// (every servo at 2048). body_com() moves each link by the rotations of the joints above it (product of
+// exponentials) and returns the whole-body COM in the torso frame.
+//
+// Used where a lumped model is not enough: the arms held in walkready (shoulders ~45 deg back) put the
+// whole-body COM 6 mm behind the zero-arm pose's, and the hip-roll and ankle-pitch links (two MX-28s
+// each, 18 mm behind their axes) another 4 mm behind the lumped leg model's.
+#include <Eigen/Core>
+#include <array>
+
+namespace darwin::controller {
+
+inline constexpr int kBodyServos = 20;
+// Servo angles (servo convention, rad: positive = right-hand rotation about the §5.2 axis), index = ID - 1.
+using ServoAngles = std::array<double, kBodyServos>;
+
+struct BodyLink {
+  int parent = -1;                                 // index of the link it hangs from; -1 = torso
+  Eigen::Vector3d anchor = Eigen::Vector3d::Zero();  // joint point at the zero pose, torso frame (m)
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();   // joint axis at the zero pose, unit
+  double mass = 0;                                 // kg
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();   // at the zero pose, torso frame (m)
+};
+
+struct BodyMassModel {
+  double torso_mass = 0.975599;
+  Eigen::Vector3d torso_com{-0.05, 0.0, -0.08};  // Webots; the ROBOTIS CAD value is (-0.0193, 0, -0.0387)
+  // links[i] is moved by servo ID i + 1; a parent always comes before its children.
+  std::array<BodyLink, kBodyServos> links;
+
+  BodyMassModel();  // the darwin-op-model.md data
+  double total_mass() const;
+};
+
+// Whole-body COM in the torso frame at the given servo angles.
+Eigen::Vector3d body_com(const BodyMassModel& model, const ServoAngles& servo_angles);
+
+}  // namespace darwin::controller
