@@ -106,7 +106,9 @@ struct Sweep {
       out.error = r.error;
       return out;
     }
-    const bool fallen = fell(r.truth) || r.walk_exit == 5;
+    // darwin-walk giving up the walk itself (exit 4: the pattern generator could not follow, e.g. an
+    // IK target out of reach after the push) is not survival either.
+    const bool fallen = fell(r.truth) || r.walk_exit == 5 || r.walk_exit == 4;
     if (!fallen && r.walk_exit != 0) {
       out.error = "darwin-walk exited " + std::to_string(r.walk_exit) + ": " + first_line(r.walk_stderr);
       return out;
@@ -199,11 +201,20 @@ PushBenchmarkResult run_push_benchmark(const PushBenchmarkConfig& c, const std::
     ref.mode = c.modes[i];
     const auto r = sweep.run("reference-" + ref.mode, sweep.scenario_with({}),
                              {"--balance", ref.mode, "--walk", c.walk_command + "@" + fmt(c.reference_walk_s)});
+    if (r.completed && fell(r.truth)) {
+      ref.fell = true;
+      ref.error = "the undisturbed walk fell (" + ref.mode + ")";
+      return;
+    }
     if (!r.completed || (r.walk_exit != 0 && r.walk_exit != 5)) {
       ref.error = r.completed ? "darwin-walk exited " + std::to_string(r.walk_exit) + ": " + first_line(r.walk_stderr) : r.error;
       return;
     }
     ref.fell = fell(r.truth) || r.walk_exit == 5;
+    if (ref.fell) {
+      ref.error = "the undisturbed walk fell";
+      return;
+    }
     const auto track = foot_relative_tracking(r.truth, r.controller);
     ref.tracking_rms_m = track.rms_m, ref.single_support_rms_m = track.single_support_rms_m;
     ref.double_support_rms_m = track.double_support_rms_m;
