@@ -73,6 +73,9 @@ PairRunResult run_pair(const PairRunSpec& spec) {
   if (r.sim_exit == -1 && r.error.empty()) r.error = "darwin-sim did not stop on SIGTERM";
   r.truth = read_csv(truth);
   r.controller = read_csv(controller);
+  // A controller that refused to start (bad option or config) is the cause, not the empty logs.
+  if (r.error.empty() && r.controller.rows == 0 && r.walk_exit != 0)
+    r.error = "darwin-walk exited " + std::to_string(r.walk_exit) + ": " + first_line(r.walk_stderr);
   if (r.error.empty() && r.truth.rows == 0) r.error = "darwin-sim wrote no ground truth: " + first_line(r.sim_stderr);
   if (r.error.empty() && r.controller.rows == 0) r.error = "darwin-walk wrote no log: " + first_line(r.walk_stderr);
   r.completed = r.error.empty();

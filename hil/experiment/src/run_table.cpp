@@ -55,8 +55,16 @@ bool fell(const Table& truth) {
   return false;
 }
 
+std::pair<double, double> ankle_point_from_sole(double sole_x, double sole_y, double sole_yaw, int foot,
+                                                const SoleGeometry& sole) {
+  const double back = sole.centre_back_m, outward = foot == 0 ? sole.centre_outward_m : -sole.centre_outward_m;
+  // sole = ankle + R(yaw) (-back, outward)
+  return {sole_x - (std::cos(sole_yaw) * -back - std::sin(sole_yaw) * outward),
+          sole_y - (std::sin(sole_yaw) * -back + std::cos(sole_yaw) * outward)};
+}
+
 TrackingError foot_relative_tracking(const Table& truth, const Table& controller, double period_s, double from_t,
-                                     double to_t) {
+                                     double to_t, const SoleGeometry& sole) {
   TrackingError out;
   const auto &tr = controller.col("t_run"), &phase = controller.col("phase");
   const auto &rx = controller.col("zmp_ref_x"), &ry = controller.col("zmp_ref_y");
@@ -88,7 +96,9 @@ TrackingError foot_relative_tracking(const Table& truth, const Table& controller
     }
     auto lerp = [s](double a, double b) { return a + s * (b - a); };
     const double plan_x = lerp(plan[0].x[k], plan[1].x[k]), plan_y = lerp(plan[0].y[k], plan[1].y[k]);
-    const double real_x = lerp(real[0].x[i], real[1].x[i]), real_y = lerp(real[0].y[i], real[1].y[i]);
+    const auto ankle_l = ankle_point_from_sole(real[0].x[i], real[0].y[i], real[0].yaw[i], 0, sole);
+    const auto ankle_r = ankle_point_from_sole(real[1].x[i], real[1].y[i], real[1].yaw[i], 1, sole);
+    const double real_x = lerp(ankle_l.first, ankle_r.first), real_y = lerp(ankle_l.second, ankle_r.second);
     // Each offset in its own support frame (heading of the nearer foot), then compared.
     const int f = s < 0.5 ? 0 : 1;
     const auto cop = in_heading_frame(px[i], py[i], real_x, real_y, real[f].yaw[i]);

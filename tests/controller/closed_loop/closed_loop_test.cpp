@@ -407,7 +407,8 @@ TEST(ClosedLoop, FsrFeetGiveTheMeasuredZmp) {
 }
 
 // The foot-relative tracking measure itself, on synthetic logs: a robot that walks the plan exactly
-// but 0.2 m off to the side and 0.1 m ahead (drift) tracks perfectly; a CoP 5 mm behind the reference
+// but 0.2 m off to the side and 0.1 m ahead (drift) tracks perfectly (the sole centre's offset from
+// the ankle axis is not an error either); a CoP 5 mm behind the reference
 // in the support foot's frame is a 5 mm error, in single and in double support.
 TEST(FootRelativeTracking, DriftIsNotTrackingErrorButAnOffsetIs) {
   using darwin::experiment::foot_relative_tracking;
@@ -420,8 +421,9 @@ TEST(FootRelativeTracking, DriftIsNotTrackingErrorButAnOffsetIs) {
     for (auto [f, x, y, z] : {std::tuple{"l", lx, ly, lz}, std::tuple{"r", rx, ry, rz}}) {
       ctl.columns[std::string("foot_") + f + "_x"].push_back(x), ctl.columns[std::string("foot_") + f + "_y"].push_back(y);
       ctl.columns[std::string("foot_") + f + "_z"].push_back(z), ctl.columns[std::string("foot_") + f + "_yaw"].push_back(0);
-      truth.columns[std::string("sole_") + f + "x"].push_back(x + drift_x);
-      truth.columns[std::string("sole_") + f + "y"].push_back(y + drift_y);
+      // darwin-sim logs the sole box's centre: 1 mm back and 11 mm outward of the ankle axis.
+      truth.columns[std::string("sole_") + f + "x"].push_back(x + drift_x - 0.001);
+      truth.columns[std::string("sole_") + f + "y"].push_back(y + drift_y + (std::string(f) == "l" ? 0.011 : -0.011));
       truth.columns[std::string("sole_") + f + "z"].push_back(0), truth.columns[std::string("sole_") + f + "yaw"].push_back(0);
     }
     truth.columns["t"].push_back(t + 0.01);

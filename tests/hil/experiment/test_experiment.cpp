@@ -1,11 +1,13 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 
 #include "darwin/experiment/bisection.hpp"
+#include "darwin/experiment/child_process.hpp"
 #include "darwin/experiment/paper_experiment.hpp"
 #include "darwin/experiment/plot.hpp"
 #include "darwin/experiment/push_benchmark.hpp"
@@ -286,6 +288,36 @@ TEST(PushBenchmark, SplitThroughGnuParallelGivesTheSameTable) {
   }
   // collect on a folder that is not a sweep: one clear line, non-zero exit.
   EXPECT_NE(std::system((exe + " collect " + dir.string() + " > /dev/null 2>&1").c_str()), 0);
+  std::filesystem::remove_all(dir);
+}
+
+// Bad input to the tool: one clear line on stderr and a non-zero exit, nothing run.
+TEST(DarwinExperiment, RefusesBadInputWithOneLine) {
+  const auto dir = fresh_dir("bad-input");
+  struct Case {
+    std::vector<std::string> args;
+    std::string says;
+  };
+  const std::vector<Case> cases{
+      {{"push", "--phases", "mid_air", "--out", (dir / "a").string()}, "mid_air"},
+      {{"push", "--directions", "up", "--out", (dir / "b").string()}, "up"},
+      {{"push", "--tolerance", "2", "--out", (dir / "c").string()}, "--tolerance"},
+      {{"push", "--modes", "telepathy", "--phases", "paper", "--directions", "+y", "--out", (dir / "d").string()}, "telepathy"},
+      {{"push", "--out", "/proc/no-such-place/out"}, "/proc/no-such-place"},
+      {{"collect", dir.string()}, "sweep.args"},
+      {{"paper", "--push-direction", "down"}, "--push-direction"},
+      {{"fly"}, "subcommand"},
+  };
+  for (const auto& c : cases) {
+    ChildProcess p(DARWIN_EXPERIMENT_EXE, c.args, dir, "tool");
+    ASSERT_TRUE(p.ok());
+    const int rc = p.wait(std::chrono::seconds(60));
+    const auto err = p.stderr_text();
+    EXPECT_NE(rc, 0) << c.says;
+    EXPECT_NE(rc, -1) << c.says << ": did not finish";
+    EXPECT_NE(err.find(c.says), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  }
   std::filesystem::remove_all(dir);
 }
 

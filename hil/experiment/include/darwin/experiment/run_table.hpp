@@ -41,7 +41,8 @@ bool fell(const Table& truth);
 
 // Foot-relative ZMP tracking error, the measure the walking benchmarks judge by: per walking period,
 //   (true CoP - actual support point) - (ZMP reference - planned support point),
-// expressed in the support foot's frame, so that the drift between where the robot is and where the
+// expressed in the support foot's frame (the actual foot's point is its ankle axis, recovered from the
+// ground truth's sole centre by SoleGeometry), so that the drift between where the robot is and where the
 // plan thinks it is does not count as tracking error (report the common-frame figure beside it).
 // The support point is the stance sole in single support; in double support it is interpolated between
 // the two soles by the reference's progress from one planned foot to the other (the projection of the
@@ -55,9 +56,21 @@ struct TrackingError {
   long samples = 0, single_support_samples = 0;
 };
 
+// Where darwin-sim's sole_* point (the centre of the sole box) lies from darwin-walk's foot_* point (the
+// ankle axis above the sole plane), in the foot's frame: 0.001 m back and 0.011 m outward
+// (docs/darwin-op-model.md section 6.1). Both support points must be the same point of the foot, or
+// an 11 mm sideways offset counts as tracking error.
+struct SoleGeometry {
+  double centre_back_m = 0.001, centre_outward_m = 0.011;
+};
+
 // `from_t` / `to_t` (controller t_run, s) restrict the periods counted (e.g. the 2 s after a push).
 TrackingError foot_relative_tracking(const Table& truth, const Table& controller, double period_s = 0.01,
-                                     double from_t = -INFINITY, double to_t = INFINITY);
+                                     double from_t = -INFINITY, double to_t = INFINITY, const SoleGeometry& sole = {});
+
+// The ankle-axis point (x, y) of foot 0 (left) or 1 (right) from the ground truth's sole centre.
+std::pair<double, double> ankle_point_from_sole(double sole_x, double sole_y, double sole_yaw, int foot,
+                                                const SoleGeometry& sole = {});
 
 // Peak magnitude (m/s^3) of the horizontal COM jerk in the ground truth (columns t, com_x, com_y) over
 // rows with from_t <= t <= to_t: the COM smoothed by a centred 5-row moving average (50 ms at 10 ms
