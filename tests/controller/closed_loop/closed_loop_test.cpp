@@ -94,8 +94,11 @@ double rms_from_true_cop(const WalkRun& run, const std::string& x_col, const std
     if (frame == Frame::StanceFoot) {
       if (std::max(fl[i], fr[i]) < 0.95 * total) continue;
       const std::string side = fl[i] > fr[i] ? "l" : "r";
-      truth = in_heading_frame(px[i], py[i], run.truth.col("sole_" + side + "x")[i], run.truth.col("sole_" + side + "y")[i],
-                       run.truth.col("sole_" + side + "yaw")[i]);
+      // The stance foot's ankle-axis point (what the plan's foot_* is), from the logged sole centre.
+      const double yaw = run.truth.col("sole_" + side + "yaw")[i];
+      const auto ankle = darwin::experiment::ankle_point_from_sole(run.truth.col("sole_" + side + "x")[i],
+                                                                   run.truth.col("sole_" + side + "y")[i], yaw, side == "l" ? 0 : 1);
+      truth = in_heading_frame(px[i], py[i], ankle.first, ankle.second, yaw);
       logged = in_heading_frame(cx[k], cy[k], run.controller.col("foot_" + side + "_x")[k], run.controller.col("foot_" + side + "_y")[k],
                         run.controller.col("foot_" + side + "_yaw")[k]);
     }
@@ -177,9 +180,6 @@ TEST(ClosedLoop, BalanceLqrWalksForward) { walk_forward_with_balance("lqr", true
 
 namespace {
 
-// Where darwin-sim's sole frame (sole_*: bottom centre of the sole box) is from the ankle axis point the
-// plan's foot_* columns give: 1 mm back and 11 mm outward (darwin-op-model.md §6.1).
-constexpr double kSoleCentreBack = 0.001, kSoleCentreOutward = 0.011;
 
 struct ComEstimateError {
   double common_rms_m = NAN;         // estimate vs true COM, both in the common start frame (includes slip drift)
@@ -219,10 +219,10 @@ ComEstimateError com_estimate_error(const Table& truth, const Table& controller,
     for (int f = 0; f < 2; ++f) {
       if (single && (f == 0) != (lz < rz)) continue;  // not the stance foot
       const std::string s = sides[f];
-      const double yaw = truth.col("sole_" + s + "yaw")[i], outward = f == 0 ? kSoleCentreOutward : -kSoleCentreOutward;
-      const double ankle_x = truth.col("sole_" + s + "x")[i] - (std::cos(yaw) * -kSoleCentreBack - std::sin(yaw) * outward);
-      const double ankle_y = truth.col("sole_" + s + "y")[i] - (std::sin(yaw) * -kSoleCentreBack + std::cos(yaw) * outward);
-      const auto t = in_heading_frame(cx[i], cy[i], ankle_x, ankle_y, yaw);
+      // The actual foot's ankle-axis point (what foot_* is) from the logged sole-box centre.
+      const double yaw = truth.col("sole_" + s + "yaw")[i];
+      const auto ankle = darwin::experiment::ankle_point_from_sole(truth.col("sole_" + s + "x")[i], truth.col("sole_" + s + "y")[i], yaw, f);
+      const auto t = in_heading_frame(cx[i], cy[i], ankle.first, ankle.second, yaw);
       const auto e = in_heading_frame(ex[k], ey[k], controller.col("foot_" + s + "_x")[plan],
                                       controller.col("foot_" + s + "_y")[plan], controller.col("foot_" + s + "_yaw")[plan]);
       dx += e.first - t.first, dy += e.second - t.second, ++feet;
@@ -403,7 +403,7 @@ TEST(ClosedLoop, FsrFeetGiveTheMeasuredZmp) {
   ASSERT_GT(n, 250);
   std::printf("[closed loop] FSR measured ZMP vs true CoP: RMS %.1f mm relative to the stance foot over %ld single-support "
               "periods (%.1f mm in the common frame)\n", 1000 * rms, n, 1000 * rms_from_true_cop(run, "zmp_meas_x", "zmp_meas_y"));
-  EXPECT_LT(rms, 0.02);
+  EXPECT_LT(rms, 0.002);  // 0.0 mm measured: the emulated boards see the same contact forces
 }
 
 // The foot-relative tracking measure itself, on synthetic logs: a robot that walks the plan exactly
