@@ -179,7 +179,9 @@ PushBenchmarkResult run_push_benchmark(const PushBenchmarkConfig& c, const std::
   sweep.base_yaml = load_base_scenario(c.base_scenario, result.error);
   if (!result.error.empty()) return result;
   std::ostringstream fixed;
-  fixed << "push-v1|sim=" << file_fingerprint(c.sim_exe) << "|walk=" << file_fingerprint(c.walk_exe)
+  // The version names how results and metrics are computed: change it whenever they change, so that
+  // older cached results are not mixed in (v2: foot-relative tracking at the ankle-axis point).
+  fixed << "push-v2|sim=" << file_fingerprint(c.sim_exe) << "|walk=" << file_fingerprint(c.walk_exe)
         << "|scenario=" << hash_hex(sweep.base_yaml)
         << "|config=" << (c.controller_config.empty() ? "default" : content_fingerprint(c.controller_config))
         << "|cmd=" << c.walk_command << "|dur=" << c.push_duration_s << "|point=" << c.push_point_m[0] << ','
