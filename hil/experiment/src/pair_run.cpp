@@ -7,15 +7,11 @@
 #include <thread>
 
 #include "darwin/experiment/child_process.hpp"
+#include "text.hpp"
 
 namespace darwin::experiment {
 
-namespace {
-std::string first_line(const std::string& text) {
-  const auto end = text.find('\n');
-  return end == std::string::npos ? text : text.substr(0, end);
-}
-}  // namespace
+using text::first_line;
 
 PairRunResult run_pair(const PairRunSpec& spec) {
   PairRunResult r;

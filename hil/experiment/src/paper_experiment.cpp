@@ -13,18 +13,14 @@
 #include "darwin/experiment/push_phases.hpp"
 #include "darwin/experiment/run_table.hpp"
 #include "darwin/experiment/scenario_text.hpp"
+#include "text.hpp"
 
 namespace darwin::experiment {
 
 namespace {
 
-std::string fmt(double v, const char* f = "%.4g") {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
-
-std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
+std::string fmt(double v) { return text::fmt(v, "%.4g"); }
+using text::first_line;
 
 // Columns written together as one CSV (NaN as "nan").
 bool write_columns(const std::filesystem::path& path, const std::vector<std::pair<std::string, std::vector<double>>>& cols,
@@ -76,10 +72,27 @@ double header_value(const std::string& header, const std::string& name) {
   return at == std::string::npos ? NAN : std::strtod(header.c_str() + at + name.size() + 3, nullptr);
 }
 
-struct WalkRun {
-  PairRunResult run;
-  std::string label;
+// One quantity over time on both axes.
+struct XySeries {
+  std::string title;
+  const std::vector<double>&x, &y;
 };
+
+// Two panels, x (forward) above y (left), the same series in each, against controller time.
+PlotFigure xy_figure(const std::string& title, const std::vector<double>& t, const std::vector<XySeries>& series) {
+  PlotFigure plot;
+  plot.title = title;
+  plot.width_px = 1200, plot.height_px = 800;
+  for (int axis = 0; axis < 2; ++axis) {
+    PlotPanel p;
+    p.title = axis == 0 ? "x (forward)" : "y (left)";
+    p.xlabel = "controller time (s)";
+    p.ylabel = std::string(axis == 0 ? "x" : "y") + " (m)";
+    for (const auto& s : series) p.series.push_back({s.title, t, axis == 0 ? s.x : s.y, {}, "lines"});
+    plot.panels.push_back(std::move(p));
+  }
+  return plot;
+}
 
 // The walking figure: ZMP reference (plan), measured ZMP (true CoP) and true COM, x and y, over the walk.
 PaperFigure walking_figure(const PaperExperimentConfig& c, const std::string& name, const std::string& title,
@@ -110,20 +123,10 @@ PaperFigure walking_figure(const PaperExperimentConfig& c, const std::string& na
     fig.error = "cannot write " + fig.csv.string();
     return fig;
   }
-  PlotFigure plot;
-  plot.title = title;
-  plot.width_px = 1200, plot.height_px = 800;
-  for (int axis = 0; axis < 2; ++axis) {
-    PlotPanel p;
-    p.title = axis == 0 ? "x (forward)" : "y (left)";
-    p.xlabel = "controller time (s)";
-    p.ylabel = std::string(axis == 0 ? "x" : "y") + " (m)";
-    p.series.push_back({"ZMP reference (plan)", t, axis == 0 ? ref_x : ref_y, {}, "lines"});
-    p.series.push_back({"measured ZMP (true CoP, ground truth)", t, axis == 0 ? cop_x : cop_y, {}, "lines"});
-    p.series.push_back({"COM (ground truth)", t, axis == 0 ? com_x : com_y, {}, "lines"});
-    plot.panels.push_back(std::move(p));
-  }
-  fig.error = render_plot(plot, fig.png);
+  fig.error = render_plot(xy_figure(title, t, {{"ZMP reference (plan)", ref_x, ref_y},
+                                              {"measured ZMP (true CoP, ground truth)", cop_x, cop_y},
+                                              {"COM (ground truth)", com_x, com_y}}),
+                          fig.png);
   return fig;
 }
 
@@ -221,7 +224,7 @@ PaperExperimentResult run_paper_experiment(const PaperExperimentConfig& c, const
     spec.sim_args = c.sim_args;
     if (!c.controller_config.empty()) spec.walk_args = {"--config", c.controller_config.string()};
     spec.walk_args.insert(spec.walk_args.end(), {"--timeout-margin-ms", "200", "--balance", mode, "--walk",
-                                                 c.walk_command + "@" + fmt(c.walk_s, "%.3f")});
+                                                 c.walk_command + "@" + text::fmt(c.walk_s, "%.3f")});
     spec.walk_args.insert(spec.walk_args.end(), c.walk_args.begin(), c.walk_args.end());
     auto r = run_pair(spec);
     if (r.completed && r.walk_exit != 0 && r.walk_exit != 5) {
@@ -282,20 +285,9 @@ PaperExperimentResult run_paper_experiment(const PaperExperimentConfig& c, const
                          fig.title + "; model ZMP = c - z_c/g c'' of the planned COM"))
         fig.error = "cannot write " + fig.csv.string();
       else {
-        PlotFigure plot;
-        plot.title = fig.title;
-        plot.width_px = 1200, plot.height_px = 800;
-        for (int axis = 0; axis < 2; ++axis) {
-          PlotPanel p;
-          p.title = axis == 0 ? "x (forward)" : "y (left)";
-          p.xlabel = "controller time (s)";
-          p.ylabel = std::string(axis == 0 ? "x" : "y") + " (m)";
-          p.series.push_back({"ZMP reference", t, axis == 0 ? rx : ry, {}, "lines"});
-          p.series.push_back({"model ZMP (cart-table)", t, axis == 0 ? zx : zy, {}, "lines"});
-          p.series.push_back({"COM (model)", t, axis == 0 ? cx : cy, {}, "lines"});
-          plot.panels.push_back(std::move(p));
-        }
-        fig.error = render_plot(plot, fig.png);
+        fig.error = render_plot(
+            xy_figure(fig.title, t, {{"ZMP reference", rx, ry}, {"model ZMP (cart-table)", zx, zy}, {"COM (model)", cx, cy}}),
+            fig.png);
       }
     }
     result.figures.push_back(fig);

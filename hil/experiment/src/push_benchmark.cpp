@@ -15,21 +15,14 @@
 #include "darwin/experiment/plot.hpp"
 #include "darwin/experiment/run_cache.hpp"
 #include "darwin/experiment/scenario_text.hpp"
+#include "text.hpp"
 
 namespace darwin::experiment {
 
 namespace {
 
-std::string fmt(double v, const char* f = "%.6g") {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
-}
-
-std::string first_line(const std::string& text) {
-  const auto end = text.find('\n');
-  return end == std::string::npos ? text : text.substr(0, end);
-}
+using text::first_line;
+using text::fmt;
 
 double number(const RunValues& v, const std::string& k) {
   const auto it = v.find(k);
