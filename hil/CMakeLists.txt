@@ -5,13 +5,18 @@ add_library(darwin_hil STATIC
   src/byte_link.cpp
   src/termios2.cpp
   src/serial_link.cpp
-  src/bus_master.cpp)
+  src/bus_master.cpp
+  src/pty_offer.cpp
+  src/bus_recording.cpp
+  src/recorded_packets.cpp
+  src/bus_tap.cpp
+  src/bus_replay.cpp)
 target_include_directories(darwin_hil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(darwin_hil PUBLIC darwin_protocols Threads::Threads PRIVATE Boost::boost)
 target_compile_features(darwin_hil PUBLIC cxx_std_20)
 set_target_properties(darwin_hil PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_executable(dxl tools/dxl.cpp)
+add_executable(dxl tools/dxl.cpp tools/recording_commands.cpp)
 target_link_libraries(dxl PRIVATE darwin_hil CLI11::CLI11)
 
 # hil/experiment: running darwin-sim and darwin-walk as a pair and judging the run from its logs

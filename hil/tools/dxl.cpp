@@ -2,6 +2,8 @@
 //
 //   dxl --port PATH [--baud N] [--json] [--timeout-ms X] [--retries N] COMMAND ...
 //
+// tap / decode / replay (bus recordings) live in recording_commands.cpp.
+//
 // Exit codes: 0 success, 1 bus/device failure (timeout, corrupt reply, status error on a write),
 // 2 bad arguments, 3 the port could not be opened or vanished, 130 interrupted (Ctrl-C / SIGTERM).
 // On failure exactly one line goes to stderr: "dxl: error: ...".
@@ -27,6 +29,7 @@
 #include "darwin/hil/serial_link.hpp"
 #include "darwin/protocols/control_table.hpp"
 #include "darwin/protocols/packet.hpp"
+#include "dxl_tool.hpp"
 
 namespace proto = darwin::protocols;
 using darwin::hil::BusMaster;
@@ -35,13 +38,11 @@ using darwin::hil::SerialLink;
 using darwin::hil::SerialOptions;
 using darwin::hil::TxResult;
 using darwin::hil::TxStatus;
+using namespace dxl_tool;
 
 namespace {
 
-enum Exit : int { kOk = 0, kBusFailure = 1, kUsage = 2, kPort = 3, kInterrupted = 130 };
-
-volatile sig_atomic_t g_stop = 0;
-extern "C" void on_signal(int) { g_stop = 1; }
+extern "C" void on_signal(int sig) { g_stop = sig; }
 
 void install_signals() {
   struct sigaction sa {};
@@ -51,11 +52,6 @@ void install_signals() {
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
 }
-
-struct Failure {
-  int code;
-  std::string message;
-};
 
 std::string one_line(std::string s) {
   for (auto& c : s)
@@ -506,6 +502,28 @@ int main(int argc, char** argv) {
   monitor->add_option("--interval-ms", interval_ms, "time between reads")->check(CLI::Range(1L, 3'600'000L));
   monitor->add_option("--count", count, "stop after N reads (0 = until Ctrl-C)")->check(CLI::Range(0L, 1000000000L));
 
+  TapArgs tap_args;
+  auto* tap = app.add_subcommand("tap", "forward and record the bus between a host program and the robot (--port)");
+  tap->add_option("--pty", tap_args.pty, "offer the host a pty: PATH becomes a symlink to its slave");
+  tap->add_option("--host", tap_args.host, "or: the serial port the host is on");
+  tap->add_option("--out,-o", tap_args.out, "the recording to write (never overwritten)");
+
+  std::string decode_file;
+  bool decode_hex = false;
+  auto* decode = app.add_subcommand("decode", "list the packets of a recording, one per line");
+  decode->add_option("FILE", decode_file)->required();
+  decode->add_flag("--hex", decode_hex, "also print each packet's bytes");
+
+  ReplayArgs replay_args;
+  auto* replay = app.add_subcommand("replay", "send a recording's requests to --port and compare the replies");
+  replay->add_option("FILE", replay_args.file)->required();
+  replay->add_option("--wait-ms", replay_args.wait_ms, "longest wait for the replies the recording got")
+      ->check(CLI::Range(1L, 60'000L));
+  replay->add_option("--listen-ms", replay_args.listen_ms, "how long to listen where the recording got no reply")
+      ->check(CLI::Range(0L, 60'000L));
+  replay->add_option("--max-differences", replay_args.max_differences, "stop after N differences (0 = never)")
+      ->check(CLI::Range(0L, 1'000'000'000L));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -524,7 +542,7 @@ int main(int argc, char** argv) {
           continue;
         }
         std::cerr << "dxl: error: unknown command '" << a
-                  << "' (commands: scan ping read write dump power torque monitor; see dxl --help)\n";
+                  << "' (commands: scan ping read write dump power torque monitor tap decode replay; see dxl --help)\n";
         return kUsage;
       }
     }
@@ -534,10 +552,15 @@ int main(int argc, char** argv) {
 
   try {
     // Validate every argument before touching the port.
+    if ((*tap || *decode || *replay) && g.json) usage("--json is not available for tap, decode and replay");
+    if (*decode) return cmd_decode(decode_file, decode_hex);  // a file, no port
     if (g.port.empty()) usage("--port PATH is required (e.g. --port /dev/ttyUSB0)");
     if (g.baud == 0) usage("--baud must be positive");
     if (g.timeout_ms < 0 || g.timeout_ms > 60'000) usage("--timeout-ms must be 0..60000");
     if (g.retries < 0 || g.retries > 20) usage("--retries must be 0..20");
+    const PortSettings port{g.port, g.baud, g.fix_latency};
+    if (*tap) return cmd_tap(port, tap_args);
+    if (*replay) return cmd_replay(port, replay_args);
 
     std::uint8_t id = 0, address = 0, length = 0;
     std::vector<std::uint8_t> bytes;

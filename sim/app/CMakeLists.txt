@@ -3,7 +3,6 @@
 add_executable(darwin-sim
   src/main.cpp
   src/options.cpp
-  src/pty.cpp
   src/server.cpp)
 target_link_libraries(darwin-sim PRIVATE darwin_sim_bus darwin_hil CLI11::CLI11 Boost::boost Threads::Threads)
 if(TARGET darwin_sim_ode)

@@ -8,6 +8,9 @@ add_executable(test_hil
   test_serial_link.cpp
   test_bus_master.cpp
   test_dxl_process.cpp
+  test_bus_recording.cpp
+  test_bus_tap_replay.cpp
+  test_dxl_tap_process.cpp
   process.cpp
   alloc_counter.cpp)
 target_link_libraries(test_hil PRIVATE darwin_hil scripted_peer GTest::gtest_main)

@@ -85,3 +85,74 @@ int line_count(const std::string& text) {
 }
 
 }  // namespace darwin::hil::test
+
+namespace darwin::hil::test {
+
+namespace {
+std::string slurp(const std::string& path) {
+  std::string text;
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return text;
+  char buf[4096];
+  for (ssize_t n; (n = ::read(fd, buf, sizeof buf)) > 0;) text.append(buf, static_cast<std::size_t>(n));
+  ::close(fd);
+  return text;
+}
+}  // namespace
+
+BackgroundProcess::BackgroundProcess(const std::vector<std::string>& args, const std::string& dir,
+                                     const std::string& tag)
+    : out_path_(dir + "/" + tag + ".out"), err_path_(dir + "/" + tag + ".err") {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, 1, out_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, err_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  if (posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) == 0) pid_ = pid;
+  posix_spawn_file_actions_destroy(&fa);
+}
+
+BackgroundProcess::~BackgroundProcess() {
+  if (pid_ > 0 && !exited_) {
+    ::kill(pid_, SIGKILL);
+    while (::waitpid(pid_, &status_, 0) < 0 && errno == EINTR) {
+    }
+  }
+}
+
+bool BackgroundProcess::running() {
+  if (pid_ <= 0 || exited_) return false;
+  if (::waitpid(pid_, &status_, WNOHANG) == pid_) exited_ = true;
+  return !exited_;
+}
+
+void BackgroundProcess::signal(int sig) {
+  if (running()) ::kill(pid_, sig);
+}
+
+ProcessResult BackgroundProcess::wait(std::chrono::milliseconds timeout) {
+  ProcessResult res;
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (running()) {
+    if (std::chrono::steady_clock::now() > end) {
+      res.timed_out = true;
+      ::kill(pid_, SIGKILL);
+      while (::waitpid(pid_, &status_, 0) < 0 && errno == EINTR) {
+      }
+      exited_ = true;
+      break;
+    }
+    ::usleep(2000);
+  }
+  if (exited_ && WIFEXITED(status_)) res.exit_code = WEXITSTATUS(status_);
+  if (exited_ && WIFSIGNALED(status_)) res.signal = WTERMSIG(status_);
+  res.out = slurp(out_path_);
+  res.err = slurp(err_path_);
+  return res;
+}
+
+}  // namespace darwin::hil::test

@@ -23,3 +23,28 @@ ProcessResult run_process(const std::vector<std::string>& argv,
 int line_count(const std::string& text);
 
 }  // namespace darwin::hil::test
+
+namespace darwin::hil::test {
+
+// A program running in the background (dxl tap), stdout / stderr into files under `dir`.
+class BackgroundProcess {
+ public:
+  BackgroundProcess(const std::vector<std::string>& argv, const std::string& dir, const std::string& tag);
+  ~BackgroundProcess();  // SIGKILL if still running
+  BackgroundProcess(const BackgroundProcess&) = delete;
+  BackgroundProcess& operator=(const BackgroundProcess&) = delete;
+
+  bool started() const { return pid_ > 0; }
+  bool running();
+  void signal(int sig);
+  // Waits for the exit (SIGKILL after `timeout`, then timed_out is set) and collects the output.
+  ProcessResult wait(std::chrono::milliseconds timeout = std::chrono::milliseconds(20000));
+
+ private:
+  int pid_ = -1;
+  bool exited_ = false;
+  int status_ = 0;
+  std::string out_path_, err_path_;
+};
+
+}  // namespace darwin::hil::test

@@ -13,12 +13,12 @@
 #include <utility>  // Boost 1.74 asio/awaitable.hpp needs std::exchange under C++20
 #include <boost/asio.hpp>
 
+#include "darwin/hil/pty_offer.hpp"
 #include "darwin/hil/serial_link.hpp"
 #include "darwin/protocols/packet.hpp"
 #include "darwin/sim/bus/bus.hpp"
 #include "darwin/sim/bus/ideal_plant.hpp"
 #include "options.hpp"
-#include "pty.hpp"
 #include "server.hpp"
 
 #ifdef DARWIN_SIM_HAVE_ODE
@@ -129,15 +129,15 @@ int run(const SimOptions& opt) {
   }
 
   boost::asio::io_context io;
-  std::unique_ptr<PtyEndpoint> pty;
+  std::unique_ptr<hil::PtyOffer> pty;
   int fd = -1;
   if (!opt.pty_path.empty()) {
-    try {
-      pty = std::make_unique<PtyEndpoint>(opt.pty_path);
-    } catch (const std::exception& e) {
-      std::cerr << "darwin-sim: error: " << e.what() << "\n";
+    auto opened = hil::PtyOffer::open(opt.pty_path);
+    if (!opened.offer) {
+      std::cerr << "darwin-sim: error: " << opened.status.message << "\n";
       return kExitRuntime;
     }
+    pty = std::move(opened.offer);
     fd = pty->master_fd();
     std::cerr << "darwin-sim: serving on " << opt.pty_path << " -> " << pty->slave_path() << "\n";
   } else {

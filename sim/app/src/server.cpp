@@ -20,7 +20,7 @@ constexpr std::size_t kBacklogLimit = 1 << 20;  // replies nobody reads are drop
 constexpr auto kClientPoll = 5ms;
 }  // namespace
 
-Server::Server(asio::io_context& io, Bus& bus, int fd, PtyEndpoint* pty, const SimOptions& options,
+Server::Server(asio::io_context& io, Bus& bus, int fd, hil::PtyOffer* pty, const SimOptions& options,
                std::function<std::optional<int>()> on_plant_step)
     : io_(io), bus_(bus), fd_(fd), pty_(pty), options_(options), on_plant_step_(std::move(on_plant_step)),
       sd_(io, fd), reply_timer_(io), poll_timer_(io), plant_timer_(io), signals_(io, SIGINT, SIGTERM) {
@@ -29,7 +29,7 @@ Server::Server(asio::io_context& io, Bus& bus, int fd, PtyEndpoint* pty, const S
 }
 
 Server::~Server() {
-  sd_.release();  // the fd belongs to the PtyEndpoint / main
+  sd_.release();  // the fd belongs to the PtyOffer / main
 }
 
 BusTime Server::now() {

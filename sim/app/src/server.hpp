@@ -15,9 +15,9 @@
 #include <optional>
 #include <string>
 
+#include "darwin/hil/pty_offer.hpp"
 #include "darwin/sim/bus/bus.hpp"
 #include "options.hpp"
-#include "pty.hpp"
 
 namespace darwin::sim::app {
 
@@ -25,7 +25,7 @@ class Server {
  public:
   // `pty` null for a serial port. `on_plant_step` runs after every plant step (lockstep or realtime);
   // returning an exit code stops the server.
-  Server(boost::asio::io_context& io, Bus& bus, int fd, PtyEndpoint* pty, const SimOptions& options,
+  Server(boost::asio::io_context& io, Bus& bus, int fd, hil::PtyOffer* pty, const SimOptions& options,
          std::function<std::optional<int>()> on_plant_step);
   ~Server();
 
@@ -61,7 +61,7 @@ class Server {
   boost::asio::io_context& io_;
   Bus& bus_;
   int fd_;
-  PtyEndpoint* pty_;
+  hil::PtyOffer* pty_;
   const SimOptions& options_;
   std::function<std::optional<int>()> on_plant_step_;
   boost::asio::posix::stream_descriptor sd_;

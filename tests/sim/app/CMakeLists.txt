@@ -1,6 +1,6 @@
 # Conformance tests of the real darwin-sim process over a pty (hil BusMaster / raw fd), the dxl tool
 # against it, and the pty latency benchmark (bench_sim_bus, not a ctest test).
-add_executable(test_sim_app conformance_test.cpp dxl_tool_test.cpp physics_over_bus_test.cpp)
+add_executable(test_sim_app conformance_test.cpp dxl_tool_test.cpp physics_over_bus_test.cpp bus_tap_test.cpp)
 target_link_libraries(test_sim_app PRIVATE darwin_hil darwin_protocols GTest::gtest_main Threads::Threads)
 target_compile_definitions(test_sim_app PRIVATE DARWIN_SIM_EXE="$<TARGET_FILE:darwin-sim>"
                                                DARWIN_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
@@ -13,6 +13,13 @@ else()
 endif()
 if(TARGET darwin_sim_ode)
   target_compile_definitions(test_sim_app PRIVATE DARWIN_SIM_TEST_HAVE_ODE=1)
+endif()
+if(TARGET darwin-walk)
+  # The bus tap acceptance tests record darwin-walk walking darwin-sim through `dxl tap`.
+  target_compile_definitions(test_sim_app PRIVATE DARWIN_WALK_EXE="$<TARGET_FILE:darwin-walk>")
+  add_dependencies(test_sim_app darwin-walk)
+else()
+  target_compile_definitions(test_sim_app PRIVATE DARWIN_WALK_EXE="")
 endif()
 add_dependencies(test_sim_app darwin-sim)
 gtest_discover_tests(test_sim_app DISCOVERY_MODE PRE_TEST PROPERTIES TIMEOUT 120)
