@@ -35,3 +35,8 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt AND TARGET darwin-walk)
   add_subdirectory(app)
 endif()
+
+# controller/deploy: the static i686 build, its emulated walk and darwin-deploy (needs darwin-sim).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/deploy/CMakeLists.txt AND TARGET darwin-sim AND TARGET darwin-walk)
+  add_subdirectory(deploy)
+endif()
