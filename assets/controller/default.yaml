@@ -13,6 +13,8 @@ step:                   # footstep planner (paper 2.1) and swing foot (2.3)
   double_support: 0.10  # T_ds (s)
   height: 0.02          # swing lift Z_g (m)
   swing_alpha: 0.5      # initial/terminal phase fraction of T_ss (0.5: up, then straight down)
+  landing_speed: 0.125  # downward swing-foot speed at touch-down (m/s), <= 2.5 Z_g / (alpha T_ss): a foot
+                        # that descends to rest lands early by tens of ms for each mm it is low or tilted
   half_separation: 0.042  # d: lateral distance of each foot from the walk frame (m)
   initial_shift: 0.4    # S_0 period: ZMP from the midpoint to the first stance foot (s)
   final_shift: 0.4      # last double support, back to the midpoint (s)
@@ -48,6 +50,19 @@ compliance:
   total_mass: 2.925     # kg
   leg_mass: [0.194, 0.119, 0.070, 0.246]  # kg per leg: hip links, thigh, shank, ankle + foot
   max_offset_deg: 11.459  # clamp per joint (0.2 rad)
+  # Velocity lead: a P-loop servo follows a moving goal tau = 2 pi / (P * no_load_speed) late even
+  # unloaded (17 ms at P = 64), so each leg goal leads its plan by velocity_gain * tau * (planned joint
+  # rate). Same max_offset_deg clamp.
+  velocity_gain: 1.0    # 0 disables, 1 = the MX-28 model
+  no_load_speed: 5.76   # rad/s (MX-28 data sheet: 55 rpm at 12 V)
+
+# The swing foot from the measured legs (encoders only; core/swing_feedback.hpp): its target is put on
+# the stance sole where the stance leg's encoders place it (placement), and its ankle levels the sole
+# for the swing hip and knee as measured (leveling). Full weight for the swing leg in single support,
+# faded by the load share in double support. Each in [0, 1], 0 disables.
+swing_feedback:
+  placement: 1.0
+  leveling: 1.0
 
 # balance.mode, what closes the balance loop (--balance overrides it):
 #   preview: preview control alone (u_s = 0, no IMU joint feedback), the paper's baseline;
@@ -63,7 +78,7 @@ balance:
   ankle_roll: [0.0, 0.1]
   hip_pitch: [0.0, 0.0]
   knee: [0.0, 0.0]
-  ankle_pitch: [0.0, 0.1]
+  ankle_pitch: [0.0, 0.05]  # half: with flat, on-time landings 0.1 puts both feet on their heels in double support
   # Swing leg only, weighted by its swing share (1 - load share): hip roll offset -(angle_gain * roll
   # error + rate_gain * roll rate) rolls the swing leg back by the trunk roll (1 = full geometric
   # correction of a trunk that gives towards the swing side). Off: on the ODE robot 0.3..1.0 did not

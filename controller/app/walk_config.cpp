@@ -21,11 +21,15 @@ WalkConfig::WalkConfig() {
   g.planner.timing.double_support = 0.1;
   g.swing.lift_height = 0.02;
   g.swing.alpha = 0.5;
+  g.swing.landing_speed = 0.125;
   g.planner.limits.max_lateral = 0.06;
   leg_p_gain = 64;
   balance.hip_roll = {0.0, 0.1};
   balance.ankle_roll = {0.0, 0.1};
-  balance.ankle_pitch = {0.0, 0.1};
+  // 0.05, not the 0.1 of the other rate terms: with the feet landing flat and on time (swing_feedback,
+  // landing_speed), 0.1 pushes both feet onto their heels in double support as the trunk pitches back
+  // after touch-down (undisturbed 0.1 m/s walk: foot-relative tracking 34.7 mm at 0.1, 24.4 mm at 0.05).
+  balance.ankle_pitch = {0.0, 0.05};
   for (int i = 0; i < io::kJoints; ++i) upper_body_pose_rad[i] = p::servo_counts_to_radians(p::kWalkReadyCounts[i]);
 }
 
@@ -33,6 +37,14 @@ ComplianceParams WalkConfig::compliance_params() const {
   ComplianceParams c = compliance;
   for (int j = 0; j < kLegJointCount; ++j) c.stiffness[j] = mx28_stiffness(leg_p(j), stall_torque);
   return c;
+}
+
+ServoLagParams WalkConfig::servo_lag_params() const {
+  ServoLagParams s;
+  s.gain = velocity_lead_gain;
+  s.max_offset = compliance.max_offset;
+  for (int j = 0; j < kLegJointCount; ++j) s.time_constant[j] = leg_p(j) > 0 ? mx28_velocity_lag(leg_p(j), no_load_speed) : 0.0;
+  return s;
 }
 
 const char* to_string(BalanceMode m) {
@@ -125,6 +137,7 @@ std::string load_walk_config(const std::string& path, WalkConfig& c) {
                         {"double_support", num(pl.timing.double_support)},
                         {"height", num(g.swing.lift_height)},
                         {"swing_alpha", num(g.swing.alpha)},
+                        {"landing_speed", num(g.swing.landing_speed)},
                         {"half_separation", num(pl.half_separation)},
                         {"initial_shift", num(pl.initial_shift_duration)},
                         {"final_shift", num(pl.final_shift_duration)},
@@ -172,7 +185,12 @@ std::string load_walk_config(const std::string& path, WalkConfig& c) {
                            if (!v.IsSequence() || v.size() != 4) throw ConfigError{kk + ": expected [hip, thigh, shank, ankle_foot] (kg)" + where(v)};
                            for (int i = 0; i < 4; ++i) cc.leg_mass[i] = number(v[i], kk);
                          }},
-                        {"max_offset_deg", deg(cc.max_offset)}});
+                        {"max_offset_deg", deg(cc.max_offset)},
+                        {"velocity_gain", num(c.velocity_lead_gain)},
+                        {"no_load_speed", num(c.no_load_speed)}});
+       }},
+      {"swing_feedback", [&](const YAML::Node& n, const std::string& k) {
+         section(n, k, {{"placement", num(c.swing_feedback.placement)}, {"leveling", num(c.swing_feedback.leveling)}});
        }},
       {"balance", [&](const YAML::Node& n, const std::string& k) {
          auto& b = c.balance;
@@ -300,6 +318,9 @@ std::string validate(const WalkConfig& c) {
   for (int j = 0; j < kLegJointCount; ++j)
     if (c.leg_p(j) == 0) return "gains.leg_p must be > 0 (the legs would be limp)";
   if (auto e = darwin::controller::validate(c.compliance_params()); !e.empty()) return e;
+  if (!(c.no_load_speed > 0)) return "compliance.no_load_speed must be positive";
+  if (auto e = darwin::controller::validate(c.servo_lag_params()); !e.empty()) return "compliance (velocity_gain, no_load_speed): " + e;
+  if (auto e = darwin::controller::validate(c.swing_feedback); !e.empty()) return "swing_feedback: " + e;
   if (auto e = darwin::controller::validate(c.balance); !e.empty()) return e;
   if (auto e = darwin::controller::validate(c.fuzzy); !e.empty()) return e;
   if (c.imu.gyro.dps_per_count <= 0) return "imu.gyro_dps_per_count must be positive";

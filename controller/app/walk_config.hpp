@@ -9,6 +9,8 @@
 #include "darwin/controller/compliance.hpp"
 #include "darwin/controller/fuzzy_supervisor.hpp"
 #include "darwin/controller/io/dxl_robot.hpp"
+#include "darwin/controller/servo_lag.hpp"
+#include "darwin/controller/swing_feedback.hpp"
 #include "fsr_zmp.hpp"
 #include "darwin/controller/walking_pattern_generator.hpp"
 
@@ -38,6 +40,12 @@ struct WalkConfig {
   // gains and the stall torque when the walk starts (compliance_params()).
   ComplianceParams compliance;
   double stall_torque = 2.5;        // N m, MX-28 at 12 V (data sheet)
+  // Servo velocity lag feed-forward (core/servo_lag.hpp); its time constants follow from the leg P
+  // gains and the no-load speed (servo_lag_params()).
+  double velocity_lead_gain = 1.0;  // compliance.velocity_gain: 0 disables, 1 = the MX-28 model
+  double no_load_speed = 5.76;      // rad/s, MX-28 at 12 V (data sheet: 55 rpm)
+  // Swing foot re-targeted from the measured legs (core/swing_feedback.hpp).
+  SwingFeedbackParams swing_feedback{1.0, 1.0};
   BalanceMode balance_mode = BalanceMode::Gyro;  // balance.mode; --balance overrides it
   BalanceParams balance;            // IMU tilt/rate feedback on the leg goals (core/balance.hpp), gyro mode only
   // Supervisory fuzzy controller (core/fuzzy_supervisor.hpp); its model (T, z_c) follows `period`
@@ -55,6 +63,8 @@ struct WalkConfig {
   WalkConfig();
   // `compliance` with the stiffness of each leg joint from its P gain and stall_torque.
   ComplianceParams compliance_params() const;
+  // The velocity lead with each leg joint's time constant from its P gain and no_load_speed.
+  ServoLagParams servo_lag_params() const;
 };
 
 // Loads `path` over the defaults. Returns an empty string on success, else one line saying what is

@@ -92,6 +92,8 @@ WalkLoop::WalkLoop(const WalkConfig& cfg, WalkingPatternGenerator generator, Fuz
       supervisor_(std::move(supervisor)),
       trunk_(trunk),
       estimator_(std::move(estimator)),
+      lag_(cfg.servo_lag_params()),
+      swing_feedback_(cfg.swing_feedback, cfg.generator.leg, cfg.generator.limits),
       standing_(standing) {
   stand_pose_ = full_pose(config_, compliance_, standing_);
   row_.reserve(log_columns().size());
@@ -199,6 +201,28 @@ std::array<double, io::kJoints> WalkLoop::pose_for(const TickOutput& out) const 
   return full_pose(config_, compliance_, out, &attitude);
 }
 
+void WalkLoop::correct_legs(const TickOutput& out, std::array<double, io::kJoints>& pose) {
+  const LegOffsets lead = lag_.update(out, generator_.period());
+  // Encoders only when every leg servo answered the last read; else the plan (no correction).
+  const io::RobotState& state = run_.state;
+  LegAngles left = out.left_leg, right = out.right_leg;
+  bool read = true;
+  for (int i = 6; i < 18; ++i) read = read && state.joint_valid[i];
+  if (read)
+    for (int j = 0; j < kLegJointCount; ++j) {
+      const auto joint = static_cast<LegJoint>(j);
+      // Servo IDs 7..18 are R/L pairs in IK joint order.
+      right[j] = servo_to_ik_angle(Foot::Right, joint, state.position_rad[6 + 2 * j]);
+      left[j] = servo_to_ik_angle(Foot::Left, joint, state.position_rad[7 + 2 * j]);
+    }
+  const LegTargets t = swing_feedback_.update(out, left, right);
+  for (int j = 0; j < kLegJointCount; ++j) {
+    const auto joint = static_cast<LegJoint>(j);
+    pose[6 + 2 * j] += ik_to_servo_angle(Foot::Right, joint, t.right[j] - out.right_leg[j] + lead.right[j]);
+    pose[7 + 2 * j] += ik_to_servo_angle(Foot::Left, joint, t.left[j] - out.left_leg[j] + lead.left[j]);
+  }
+}
+
 Eigen::Vector2d WalkLoop::measured_zmp(const TickOutput& out) {
   // Cart-table ZMP from the IMU in the walk frame, rotated by the planned torso heading.
   const double g = config_.generator.preview.model.gravity, zc = config_.generator.preview.model.com_height;
@@ -280,6 +304,8 @@ WalkResult WalkLoop::run(io::Robot& robot, std::span<const WalkSegment> schedule
   run_.exit_reason = "schedule done";
   trunk_.reset();
   estimator_.reset();
+  lag_.reset();
+  swing_feedback_.reset();
   row_pending_ = false;
   while_waiting_ = {};
 
@@ -317,7 +343,8 @@ WalkResult WalkLoop::run(io::Robot& robot, std::span<const WalkSegment> schedule
       run_.exit_code = kExitRobot;
       run_.exit_reason = std::string("pattern generator: ") + to_string(out.status);
     }
-    const auto pose = pose_for(out);
+    auto pose = pose_for(out);
+    correct_legs(out, pose);
     if (!exchange(pose))
       return lost("lost the robot: " + run_.bus_error +
                   (run_.bus_failures > 1 ? " (" + std::to_string(run_.bus_failures) + " periods in a row)" : ""));

@@ -21,7 +21,9 @@
 #include "csv_log.hpp"
 #include "darwin/controller/fuzzy_supervisor.hpp"
 #include "darwin/controller/io/robot.hpp"
+#include "darwin/controller/servo_lag.hpp"
 #include "darwin/controller/state_estimator.hpp"
+#include "darwin/controller/swing_feedback.hpp"
 #include "darwin/controller/walking_pattern_generator.hpp"
 #include "tick_clock.hpp"
 #include "walk_config.hpp"
@@ -117,6 +119,9 @@ class WalkLoop {
   BalanceTerms balance_terms(const TickOutput& sent);
   // Whole-robot pose for a tick: upper body held, legs compensated, IMU feedback in gyro mode.
   std::array<double, io::kJoints> pose_for(const TickOutput& out) const;
+  // Adds to the leg goals of `pose` the servo velocity lead and the swing foot re-targeted from the
+  // last read of the leg encoders (core/servo_lag.hpp, core/swing_feedback.hpp).
+  void correct_legs(const TickOutput& out, std::array<double, io::kJoints>& pose);
   // Measured ZMP (walk frame) for the summary and the log: FSR feet when they answer, else cart-table.
   Eigen::Vector2d measured_zmp(const TickOutput& out);
   void fill_row(double t, double t_run, const WalkCommand& command, const BalanceTerms& balance,
@@ -131,6 +136,8 @@ class WalkLoop {
   FuzzySupervisor supervisor_;
   AttitudeFilter trunk_;  // tilt for the fall check, the gyro feedback and the IMU ZMP
   StateEstimator estimator_;
+  ServoLagCompensator lag_;
+  SwingFootFeedback swing_feedback_;
   TickOutput standing_;
   std::array<double, io::kJoints> stand_pose_{};
   CsvLog log_;

@@ -11,6 +11,8 @@ add_library(darwin_controller_core
   src/leg_kinematics.cpp
   src/walking_pattern_generator.cpp
   src/compliance.cpp
+  src/servo_lag.cpp
+  src/swing_feedback.cpp
   src/balance.cpp
   src/body_mass.cpp
   src/state_estimator.cpp

@@ -11,6 +11,7 @@ if(TARGET darwin_controller_core)
     test_contracts.cpp
     test_no_alloc.cpp
     test_compliance_balance.cpp
+    test_landing.cpp
     test_fuzzy_supervisor.cpp
     test_state_estimator.cpp
     test_body_mass.cpp

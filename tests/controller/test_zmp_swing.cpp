@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "darwin/controller/swing_trajectory.hpp"
+#include "darwin/controller/walking_pattern_generator.hpp"
 #include "darwin/controller/zmp_reference.hpp"
 
 using namespace darwin::controller;
@@ -132,4 +133,54 @@ TEST(SwingFoot, DoubleSupportIsGrounded) {
   EXPECT_FALSE(validate(SwingParams{0.03, 0.0}).empty());
   EXPECT_FALSE(validate(SwingParams{0.03, 0.6}).empty());
   EXPECT_FALSE(validate(SwingParams{-0.01, 0.25}).empty());
+}
+
+TEST(SwingFoot, LandingSpeedIsTheTouchDownVelocityAndTheDescentStaysMonotonic) {
+  // darwin-walk's gait: Z_g 0.02 m, alpha 0.5, T_ss 0.4 s, landing at 0.1 m/s.
+  SwingParams p{0.02, 0.5, 0.1};
+  const Pose2D from{0.0, 0.042, 0.0}, to{0.05, 0.042, 0.0};
+  const double T = 0.4, h = 1e-6;
+  const auto land = swing_foot(from, to, T, T, p);
+  EXPECT_NEAR(land.position.z(), 0, 1e-15);
+  EXPECT_NEAR(land.velocity.z(), -0.1, 1e-12);
+  // Lift-off and the top of the swing are unchanged; velocity is the derivative throughout.
+  EXPECT_NEAR(swing_foot(from, to, 0.0, T, p).velocity.norm(), 0, 1e-15);
+  EXPECT_NEAR(swing_foot(from, to, T / 2, T, p).position.z(), 0.02, 1e-15);
+  double z_prev = 0.02;
+  for (int i = 1; i < 400; ++i) {
+    const double t = T * i / 400;
+    const auto f = swing_foot(from, to, t, T, p);
+    EXPECT_NEAR((swing_foot(from, to, t + h, T, p).position.z() - swing_foot(from, to, t - h, T, p).position.z()) / (2 * h),
+                f.velocity.z(), 1e-6) << "t = " << t;
+    if (t > T / 2) {
+      EXPECT_LE(f.position.z(), z_prev + 1e-15) << "rises again at t = " << t;
+      EXPECT_GE(f.position.z(), 0);
+    }
+    if (t > T / 2) z_prev = f.position.z();
+  }
+  // Why: 20 ms before touch-down the foot is ~2 mm up instead of 0.17 mm, so a millimetre of height
+  // or tilt error moves the touch-down by ~10 ms instead of ~50 ms.
+  EXPECT_GT(swing_foot(from, to, T - 0.02, T, p).position.z(), 0.0019);
+  EXPECT_LT(swing_foot(from, to, T - 0.02, T, SwingParams{0.02, 0.5, 0.0}).position.z(), 0.0002);
+}
+
+TEST(SwingFoot, LandingSpeedLimits) {
+  EXPECT_FALSE(validate(SwingParams{0.02, 0.5, -0.1}).empty());
+  EXPECT_FALSE(validate(SwingParams{0.02, 0.5, 1.5}).empty());
+  // 2.5 Z_g / (alpha T_ss) = 0.25 m/s for the darwin-walk gait: at the limit the descent is still monotonic.
+  EXPECT_TRUE(validate_descent(SwingParams{0.02, 0.5, 0.25}, 0.4).empty());
+  EXPECT_FALSE(validate_descent(SwingParams{0.02, 0.5, 0.26}, 0.4).empty());
+  const SwingParams edge{0.02, 0.5, 0.25};
+  double z_prev = 0.02;
+  for (int i = 0; i <= 200; ++i) {
+    const double z = swing_foot({}, {0.05, 0, 0}, 0.2 + 0.2 * i / 200, 0.4, edge).position.z();
+    EXPECT_LE(z, z_prev + 1e-12);
+    z_prev = z;
+  }
+  PatternGeneratorParams g;  // core defaults: alpha 0.25, T_ss 0.25 s; with Z_g 5 mm the limit is 0.2 m/s
+  g.swing.lift_height = 0.005;
+  g.swing.landing_speed = 0.5;
+  const auto refused = WalkingPatternGenerator::create(g);
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().find("landing_speed"), std::string::npos) << refused.error();
 }

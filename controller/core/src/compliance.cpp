@@ -51,6 +51,15 @@ LegAngles leg_torques(Foot side, const LegAngles& q, const LegGeometry& g, const
 
 }  // namespace
 
+double left_load_share(const TickOutput& out) {
+  if (out.phase == GaitPhase::SingleSupport && out.support != Support::Both)
+    return out.support == Support::Left ? 1.0 : 0.0;
+  const Eigen::Vector2d cl = out.left_foot.position.head<2>(), cr = out.right_foot.position.head<2>();
+  const Eigen::Vector2d lr = cl - cr;
+  const double n2 = lr.squaredNorm();
+  return n2 > 1e-12 ? std::clamp((out.zmp_model - cr).dot(lr) / n2, 0.0, 1.0) : 0.5;
+}
+
 std::string validate(const ComplianceParams& p) {
   if (!std::isfinite(p.gain) || p.gain < 0 || p.gain > 2) return "compliance: gain must be in [0, 2]";
   if (!std::isfinite(p.total_mass) || p.total_mass <= 0) return "compliance: total mass must be positive";
@@ -80,14 +89,7 @@ ComplianceOffsets compliance_offsets(const TickOutput& out, const LegGeometry& g
                                 p.total_mass * out.com_acceleration.y(), p.total_mass * p.gravity);
   const Eigen::Vector2d zmp = out.zmp_model;
   const Eigen::Vector2d cl = out.left_foot.position.head<2>(), cr = out.right_foot.position.head<2>();
-  double s;  // share of the left foot
-  if (out.phase == GaitPhase::SingleSupport && out.support != Support::Both) {
-    s = out.support == Support::Left ? 1.0 : 0.0;
-  } else {
-    const Eigen::Vector2d lr = cl - cr;
-    const double n2 = lr.squaredNorm();
-    s = n2 > 1e-12 ? std::clamp((zmp - cr).dot(lr) / n2, 0.0, 1.0) : 0.5;
-  }
+  const double s = left_load_share(out);
   // Each foot's CoP: its sole centre plus the ZMP's offset from the split point (the two CoPs then
   // average back to the ZMP); in single support the stance CoP is the ZMP itself.
   const Eigen::Vector2d residual = zmp - (cr + s * (cl - cr));

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace darwin::controller {
 namespace {
@@ -14,6 +15,18 @@ void quintic(double tau, double& s, double& ds) {
   ds = 30 * t2 * (1 - 2 * tau + t2);
 }
 
+// Quintic with h = h' = h'' = 0 at 0 and h = 0, h' = 1, h'' = 0 at 1: adds an end velocity to a
+// quintic blend without changing its end points or its acceleration there.
+void end_velocity_quintic(double tau, double& h, double& dh) {
+  tau = std::clamp(tau, 0.0, 1.0);
+  const double t2 = tau * tau;
+  h = t2 * tau * (-4 + 7 * tau - 3 * t2);
+  dh = t2 * (-12 + 28 * tau - 15 * t2);
+}
+
+// The bound of validate_descent(): min over tau of 30 (1 - tau)^2 / (12 - 28 tau + 15 tau^2), at tau = 0.
+constexpr double kMonotoneDescentRatio = 2.5;
+
 }  // namespace
 
 std::string validate(const SwingParams& p) {
@@ -21,6 +34,21 @@ std::string validate(const SwingParams& p) {
     return "swing: lift_height Z_g must be within [0, 0.1] m";
   if (!std::isfinite(p.alpha) || p.alpha <= 0 || p.alpha > 0.5)
     return "swing: alpha must be in (0, 0.5]";
+  if (!std::isfinite(p.landing_speed) || p.landing_speed < 0 || p.landing_speed > 1)
+    return "swing: landing_speed must be within [0, 1] m/s";
+  return {};
+}
+
+std::string validate_descent(const SwingParams& p, double t_ss) {
+  if (!(t_ss > 0) || !(p.alpha > 0)) return {};  // the planner and validate() refuse those
+  const double limit = kMonotoneDescentRatio * p.lift_height / (p.alpha * t_ss);
+  if (p.landing_speed > limit) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "swing: landing_speed %.3f m/s is above 2.5 Z_g / (alpha T_ss) = %.3f m/s (the descent would rise first)",
+                  p.landing_speed, limit);
+    return buf;
+  }
   return {};
 }
 
@@ -52,9 +80,12 @@ FootState swing_foot(const Pose2D& from, const Pose2D& to, double t, double t_ss
     f.position.z() = p.lift_height * s;
     f.velocity.z() = p.lift_height * ds / ta;
   } else if (t > t_ss - ta) {
-    quintic((t - (t_ss - ta)) / ta, s, ds);
-    f.position.z() = std::max(0.0, p.lift_height * (1 - s));
-    f.velocity.z() = -p.lift_height * ds / ta;
+    const double tau = (t - (t_ss - ta)) / ta;
+    double h, dh;
+    quintic(tau, s, ds);
+    end_velocity_quintic(tau, h, dh);
+    f.position.z() = std::max(0.0, p.lift_height * (1 - s) - p.landing_speed * ta * h);
+    f.velocity.z() = -p.lift_height * ds / ta - p.landing_speed * dh;
   } else {
     f.position.z() = p.lift_height;
   }

@@ -43,7 +43,8 @@ Eigen::Isometry3d WalkingPatternGenerator::torso_pose(const Eigen::Vector2d& com
 
 Result<WalkingPatternGenerator> WalkingPatternGenerator::create(const PatternGeneratorParams& in) {
   PatternGeneratorParams p = in;
-  for (const std::string& err : {validate(p.zmp), validate(p.swing), validate(p.leg)})
+  for (const std::string& err : {validate(p.zmp), validate(p.swing), validate(p.leg),
+                                 validate_descent(p.swing, p.planner.timing.single_support)})
     if (!err.empty()) return Error{err};
   if (!p.com_offset.allFinite()) return Error{"pattern generator: com_offset must be finite"};
   if (!std::isfinite(p.torso_pitch) || std::abs(p.torso_pitch) > 0.6)

@@ -140,4 +140,61 @@ double peak_com_jerk(const Table& truth, double from_t, double to_t) {
   return peak;
 }
 
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+TouchdownTiming touchdown_timing(const Table& truth, const Table& controller, double threshold_n, double period_s) {
+  TouchdownTiming out;
+  const auto &tr = controller.col("t_run"), &phase = controller.col("phase");
+  const auto &zl = controller.col("foot_l_z"), &zr = controller.col("foot_r_z");
+  const auto& tt = truth.col("t");
+  const std::vector<double>* force[2] = {&truth.col("force_l"), &truth.col("force_r")};
+  const std::vector<double>* pitch[2] = {&truth.col("sole_lpitch"), &truth.col("sole_rpitch")};
+  const std::vector<double>* roll[2] = {&truth.col("sole_lroll"), &truth.col("sole_rroll")};
+  const std::size_t n = tr.size();
+  auto truth_row = [&](double t) {  // first ground-truth row at or after t
+    return static_cast<std::size_t>(std::lower_bound(tt.begin(), tt.end(), t - 1e-6) - tt.begin());
+  };
+  for (std::size_t k = 0; k < n;) {
+    if (phase[k] != 2) {
+      ++k;
+      continue;
+    }
+    const std::size_t first = k;
+    while (k < n && phase[k] == 2) ++k;
+    if (k >= n) break;  // the log ends in single support
+    const std::size_t mid = (first + k) / 2;
+    Touchdown d;
+    d.foot = zl[mid] > zr[mid] ? 0 : 1;
+    d.planned_t = tr[k] + period_s;
+    std::size_t next = k;  // the next single support, or the end of the log
+    while (next < n && phase[next] != 2) ++next;
+    const double until = next < n ? tr[next] : INFINITY;  // the row paired with the last double-support period
+    for (std::size_t i = truth_row(tr[mid] + period_s); i < tt.size() && tt[i] <= until + 1e-6; ++i)
+      if ((*force[d.foot])[i] > threshold_n) {
+        d.actual_t = tt[i], d.dt_s = tt[i] - d.planned_t;
+        d.pitch_rad = (*pitch[d.foot])[i], d.roll_rad = (*roll[d.foot])[i];
+        break;
+      }
+    if (std::isnan(d.actual_t)) ++out.missed;
+    else out.steps.push_back(d);
+  }
+  if (!out.steps.empty()) {
+    std::vector<double> dt, p;
+    for (const auto& d : out.steps) dt.push_back(d.dt_s), p.push_back(d.pitch_rad);
+    out.median_dt_s = median(dt), out.median_pitch_rad = median(p);
+    out.min_dt_s = *std::min_element(dt.begin(), dt.end()), out.max_dt_s = *std::max_element(dt.begin(), dt.end());
+    out.min_pitch_rad = *std::min_element(p.begin(), p.end()), out.max_pitch_rad = *std::max_element(p.begin(), p.end());
+  }
+  return out;
+}
+
 }  // namespace darwin::experiment

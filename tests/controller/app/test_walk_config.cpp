@@ -28,6 +28,7 @@ std::vector<std::pair<std::string, double>> flatten(const WalkConfig& c) {
   add("step.double_support", g.planner.timing.double_support);
   add("step.height", g.swing.lift_height);
   add("step.swing_alpha", g.swing.alpha);
+  add("step.landing_speed", g.swing.landing_speed);
   add("step.half_separation", g.planner.half_separation);
   add("step.initial_shift", g.planner.initial_shift_duration);
   add("step.final_shift", g.planner.final_shift_duration);
@@ -50,6 +51,10 @@ std::vector<std::pair<std::string, double>> flatten(const WalkConfig& c) {
   for (int i = 0; i < 4; ++i) add("compliance.leg_mass." + std::to_string(i), c.compliance.leg_mass[i]);
   add("compliance.max_offset", c.compliance.max_offset);
   add("compliance.stall_torque", c.stall_torque);
+  add("compliance.velocity_gain", c.velocity_lead_gain);
+  add("compliance.no_load_speed", c.no_load_speed);
+  add("swing_feedback.placement", c.swing_feedback.placement);
+  add("swing_feedback.leveling", c.swing_feedback.leveling);
   const auto& b = c.balance;
   for (const auto& [name, gains] : {std::pair{"hip_roll", b.hip_roll}, {"ankle_roll", b.ankle_roll}, {"hip_pitch", b.hip_pitch},
                                     {"knee", b.knee}, {"ankle_pitch", b.ankle_pitch}, {"swing_hip_roll", b.swing_hip_roll}}) {
@@ -153,6 +158,31 @@ TEST(WalkConfig, BadFilesNameTheKeyAndLine) {
   EXPECT_NE(err.find("cannot read config file"), std::string::npos) << err;
   err = darwin::controller::app::load_walk_config(temp_file("balance: {mode: fuzy}\n"), c);
   EXPECT_NE(err.find("balance.mode: preview, gyro, fuzzy or lqr, got 'fuzy'"), std::string::npos) << err;
+}
+
+TEST(WalkConfig, LandingKeysAreReadAndChecked) {
+  using darwin::controller::app::load_walk_config;
+  using darwin::controller::app::validate;
+  WalkConfig c;
+  ASSERT_EQ(load_walk_config(temp_file("step: {landing_speed: 0.05}\ncompliance: {velocity_gain: 0.5, no_load_speed: 6.0}\n"
+                                       "swing_feedback: {placement: 0.25, leveling: 0}\n"), c), "");
+  EXPECT_EQ(c.generator.swing.landing_speed, 0.05);
+  EXPECT_EQ(c.velocity_lead_gain, 0.5);
+  EXPECT_EQ(c.swing_feedback.placement, 0.25);
+  EXPECT_EQ(c.swing_feedback.leveling, 0.0);
+  // tau = 2 pi / (P w0): P = 64 at 6 rad/s.
+  EXPECT_NEAR(c.servo_lag_params().time_constant[3], 2 * 3.14159265 / (64 * 6.0), 1e-6);
+  EXPECT_EQ(validate(c), "");
+  auto refused = [](const std::string& yaml) {
+    WalkConfig bad;
+    const auto err = load_walk_config(temp_file(yaml), bad);
+    return err.empty() ? validate(bad) : err;
+  };
+  EXPECT_NE(refused("swing_feedback: {placement: 1.5}\n").find("swing_feedback"), std::string::npos);
+  EXPECT_NE(refused("swing_feedback: {leveling: -0.1}\n").find("swing_feedback"), std::string::npos);
+  EXPECT_NE(refused("swing_feedback: {lift: 1}\n").find("unknown key 'swing_feedback.lift'"), std::string::npos);
+  EXPECT_NE(refused("compliance: {velocity_gain: 3}\n").find("velocity_gain"), std::string::npos);
+  EXPECT_NE(refused("compliance: {no_load_speed: 0}\n").find("no_load_speed must be positive"), std::string::npos);
 }
 
 TEST(WalkConfig, BalanceModeIsRead) {

@@ -139,6 +139,63 @@ TEST(PeakComJerk, IsExactOnACubicAndIgnoresRowsOutsideTheWindow) {
   EXPECT_TRUE(std::isnan(peak_com_jerk(truth, 0.0, 0.05)));
 }
 
+// Ground truth for synthetic_walk(8): each swing foot carries 25 N until 30 ms into its single support
+// (the first half is not searched), shows a 4 N blip 100 ms before the plan puts it down, then lands
+// at planned + offset (offsets -50, 0, +20, -10 ms by turn; step 5 never lands) with its sole pitched
+// -0.01 (n + 1) rad.
+Table synthetic_landings(const Table& controller) {
+  Table t;
+  const double offsets[] = {-0.05, 0.0, 0.02, -0.01};
+  for (int i = 1; i <= 800; ++i) {
+    const double now = 3.0 + 0.01 * i;
+    double force[2] = {25, 25}, pitch[2] = {0, 0};
+    for (int n = 0; n < 15; ++n) {
+      const double start = 3.9 + 0.5 * n, planned = start + 0.4 + 0.01;
+      const int swing = n % 2 == 0 ? 1 : 0;  // the right foot swings first
+      if (now < start + 0.01 - 1e-9 || now >= start + 0.5 + 0.01 - 1e-9) continue;  // this step's rows
+      const double landing = planned + offsets[n % 4];
+      if (now < start + 0.03) continue;  // still loaded as it lifts
+      pitch[swing] = -0.01 * (n + 1);
+      if (std::abs(now - (planned - 0.1)) < 1e-6) force[swing] = 4;
+      else force[swing] = n != 5 && now >= landing - 1e-9 ? 20 : 0;
+    }
+    t.columns["t"].push_back(now);
+    t.columns["force_l"].push_back(force[0]), t.columns["force_r"].push_back(force[1]);
+    t.columns["sole_lpitch"].push_back(pitch[0]), t.columns["sole_rpitch"].push_back(pitch[1]);
+    t.columns["sole_lroll"].push_back(0.0), t.columns["sole_rroll"].push_back(0.001);
+    ++t.rows;
+  }
+  (void)controller;
+  return t;
+}
+
+TEST(TouchdownTiming, MeasuresEachStepAgainstTheEndOfSingleSupport) {
+  const Table controller = synthetic_walk(8);
+  const Table truth = synthetic_landings(controller);
+  const auto r = touchdown_timing(truth, controller);
+  // Steps 0..13 end inside the log; step 5 never lands.
+  ASSERT_EQ(r.count(), 13);
+  EXPECT_EQ(r.missed, 1);
+  EXPECT_NEAR(r.steps[0].planned_t, 4.31, 1e-9);  // first double-support row 4.30 + one period
+  EXPECT_EQ(r.steps[0].foot, 1);
+  EXPECT_EQ(r.steps[1].foot, 0);
+  EXPECT_NEAR(r.steps[0].dt_s, -0.05, 1e-9);
+  EXPECT_NEAR(r.steps[1].dt_s, 0.0, 1e-9);
+  EXPECT_NEAR(r.steps[2].dt_s, 0.02, 1e-9);
+  EXPECT_NEAR(r.steps[2].pitch_rad, -0.03, 1e-12);
+  EXPECT_NEAR(r.steps[0].roll_rad, 0.001, 1e-12);
+  // dt: four of -50 ms, three each of -10, 0 and +20: the median is -10 ms.
+  EXPECT_NEAR(r.median_dt_s, -0.01, 1e-9);
+  EXPECT_NEAR(r.min_dt_s, -0.05, 1e-9);
+  EXPECT_NEAR(r.max_dt_s, 0.02, 1e-9);
+  EXPECT_NEAR(r.min_pitch_rad, -0.14, 1e-12);
+  EXPECT_NEAR(r.max_pitch_rad, -0.01, 1e-12);
+  // The threshold decides: at 3 N the 4 N blip 100 ms early is the contact.
+  const auto low = touchdown_timing(truth, controller, 3.0);
+  EXPECT_NEAR(low.min_dt_s, -0.1, 1e-9);
+  EXPECT_EQ(low.missed, 0);
+}
+
 TEST(RunCache, KeepsAResultByItsWholeKeyAndIgnoresAHalfWrittenOne) {
   const auto dir = fresh_dir("cache");
   RunCache cache(dir);

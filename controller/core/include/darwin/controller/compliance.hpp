@@ -49,6 +49,10 @@ struct ComplianceOffsets {
   double load_left = 0.5;             // share of the ground reaction on the left foot
 };
 
+// Share of the ground reaction the load model puts on the left foot: 1 / 0 in single support, in
+// double support (and standing) where the model ZMP lies between the two soles.
+double left_load_share(const TickOutput& out);
+
 // Offsets for one pattern-generator output. No allocation.
 ComplianceOffsets compliance_offsets(const TickOutput& out, const LegGeometry& geometry,
                                      const ComplianceParams& params);

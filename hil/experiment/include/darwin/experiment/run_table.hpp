@@ -78,4 +78,30 @@ std::pair<double, double> ankle_point_from_sole(double sole_x, double sole_y, do
 // third difference (x[i+2] - 2x[i+1] + 2x[i-1] - x[i-2]) / (2h^3). NaN with fewer than 9 rows.
 double peak_com_jerk(const Table& truth, double from_t, double to_t);
 
+// Touch-down timing of the swing feet against the plan. Per step of the controller log (a run of rows
+// with phase 2, single support; the swing foot is the planned foot that is higher halfway through it):
+//   planned: the end of single support, i.e. the first row after the run, at its ground-truth row
+//            t_run + period (the row written after that period's bulk read);
+//   actual:  the first ground-truth row at or after the step's second half (t_run of its middle row +
+//            period; the foot still carries load as it lifts) whose force_l / force_r for the swing foot
+//            exceeds `threshold_n`, looked for up to the row of the last double-support period.
+// dt = actual - planned: negative is early; 0 means the contact first shows in the period in which the
+// plan puts the foot down (the resolution is one period). The swing sole's pitch and roll at contact are
+// the ground truth's sole_*pitch / sole_*roll (pitch < 0: toe up, heel first). Steps whose contact is
+// not found (or whose end is past the log) count in `missed`.
+struct Touchdown {
+  int foot = 0;                   // 0 left, 1 right (the swing foot)
+  double planned_t = NAN, actual_t = NAN, dt_s = NAN;  // ground-truth time (s)
+  double pitch_rad = NAN, roll_rad = NAN;              // swing sole at contact
+};
+struct TouchdownTiming {
+  std::vector<Touchdown> steps;   // found contacts, in order
+  long missed = 0;
+  double median_dt_s = NAN, min_dt_s = NAN, max_dt_s = NAN;
+  double median_pitch_rad = NAN, min_pitch_rad = NAN, max_pitch_rad = NAN;
+  long count() const { return static_cast<long>(steps.size()); }
+};
+TouchdownTiming touchdown_timing(const Table& truth, const Table& controller, double threshold_n = 5.0,
+                                 double period_s = 0.01);
+
 }  // namespace darwin::experiment
