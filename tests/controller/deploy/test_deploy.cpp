@@ -5,8 +5,8 @@
 //    10 s in lockstep without falling (ground truth) and exits 0.
 //  * Deploy: darwin-deploy installs into a scratch directory through a local sshd started here (its
 //    own host key, client key and port; key authentication only); the installed unit passes
-//    `systemd-analyze verify`, the udev rule `udevadm test` (in a private mount namespace) and a
-//    syntax check, the init script `sh -n`; dry run; the error paths each give one line.
+//    `systemd-analyze verify`, the udev rule a syntax check, the init script `sh -n`; dry run; the
+//    error paths each give one line. Udev: `udevadm test` (in a private mount namespace) on the rule.
 // The i686 binaries come from the ctest fixture deploy_i686_build (darwin-deploy --build-only).
 #include <gtest/gtest.h>
 
@@ -147,7 +147,8 @@ std::string user_name() {
 // sshd on 127.0.0.1:<free port>, not a daemon, with a generated host key and client key, public-key
 // authentication only, for the current user. As root, sshd insists on its privilege-separation
 // directory /run/sshd; if the machine has none it runs in a private mount namespace with its own /run
-// (unshare -m), so nothing outside the scratch directory is created.
+// (unshare -m), so nothing outside the scratch directory is created; where mount namespaces are not
+// allowed, /run/sshd is created (as sshd's own service would).
 class LocalSshd {
  public:
   explicit LocalSshd(const fs::path& dir) : dir_(dir) {}
@@ -170,7 +171,20 @@ class LocalSshd {
     }
     fs::copy_file(dir_ / "client_key.pub", dir_ / "authorized_keys");
     const std::string sftp = find_tool({"/usr/lib/openssh/sftp-server", "/usr/libexec/openssh/sftp-server"});
-    const bool namespace_run = is_root() && !fs::is_directory("/run/sshd");
+    bool namespace_run = false;
+    if (is_root() && !fs::is_directory("/run/sshd")) {
+      // A private /run if mount namespaces are allowed; otherwise the directory sshd's own service
+      // would create (the only thing made outside the scratch directory, and only on such machines).
+      namespace_run = run("/usr/bin/unshare", {"-m", "--propagation", "private", "/bin/true"}, dir_, "unshare-probe").exit_code == 0;
+      if (!namespace_run) {
+        std::error_code ec;
+        fs::create_directory("/run/sshd", ec);
+        if (ec) return "sshd needs /run/sshd and it cannot be created: " + ec.message();
+        fs::permissions("/run/sshd", fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                                         fs::perms::others_read | fs::perms::others_exec);
+        std::printf("[deploy] no mount namespaces here: created /run/sshd for sshd\n");
+      }
+    }
     std::string last_error;
     for (int attempt = 0; attempt < 3; ++attempt) {
       port_ = free_port();
@@ -399,14 +413,36 @@ void validate_install(const fs::path& root, const fs::path& scratch) {
   EXPECT_EQ(v.exit_code, 0) << v.out << v.err;
   EXPECT_TRUE(lines_of(v.err).empty() && lines_of(v.out).empty()) << "systemd-analyze verify:\n" << v.out << v.err;
 
-  // The udev rule: our syntax check, then udev's own parser (udevadm test) in a private mount
-  // namespace whose /dev, /run and /sys cannot reach the machine's, with the rule as /etc/udev/rules.d.
+  // The udev rule: the syntax check here; udev's own parser in Udev.UdevadmTestReadsTheRuleWithoutComplaint.
   const fs::path rule = root / "etc/udev/rules.d/99-darwin-cm730.rules";
   const std::string text = slurp(rule);
   EXPECT_EQ(udev_syntax_error(text), "");
   EXPECT_NE(text.find(R"(ATTRS{idVendor}=="0403", ATTRS{idProduct}=="6001", SYMLINK+="cm730")"), std::string::npos);
   EXPECT_NE(text.find(R"(SUBSYSTEM=="usb-serial", DRIVER=="ftdi_sio", ATTRS{idVendor}=="0403", ATTRS{idProduct}=="6001", ATTR{latency_timer}="1")"),
             std::string::npos);
+  EXPECT_EQ(text, slurp(DARWIN_DEPLOY_DIR "/99-darwin-cm730.rules")) << "the installed rule is not the one udevadm test checks";
+
+  // The init script: POSIX sh syntax, LSB header, the installed paths.
+  const fs::path init = root / "etc/init.d/darwin-walk";
+  const auto n = run("/bin/sh", {"-n", init.string()}, scratch, "sh-n");
+  EXPECT_EQ(n.exit_code, 0) << n.err;
+  const std::string script = slurp(init);
+  for (const char* want : {"### BEGIN INIT INFO", "# Provides:          darwin-walk", "# Default-Start:     2 3 4 5", "### END INIT INFO",
+                           "DAEMON=/opt/darwin-walk/bin/darwin-walk", "CONFIG=/opt/darwin-walk/share/controller/default.yaml", "PORT=/dev/cm730"})
+    EXPECT_NE(script.find(want), std::string::npos) << want;
+}
+
+}  // namespace
+
+// udev's own parser on the rule darwin-deploy installs (installed byte for byte, checked above).
+// udevadm test also writes (device-node permissions, /dev/char links, /run/udev), so it runs in a
+// private mount namespace with its own /dev and /run, /sys read-only and the rule's directory bound
+// over /etc/udev/rules.d.
+TEST(Udev, UdevadmTestReadsTheRuleWithoutComplaint) {
+  Scratch s("udevadm");
+  const fs::path rules = s.dir / "rules.d";
+  fs::create_directories(rules);
+  fs::copy_file(DARWIN_DEPLOY_DIR "/99-darwin-cm730.rules", rules / "99-darwin-cm730.rules");
   const std::string udevadm = find_tool({"udevadm"});
   ASSERT_FALSE(udevadm.empty()) << "udevadm not found: install udev (controller/deploy/install-deps)";
   const std::string unshare = find_tool({"unshare"});
@@ -421,26 +457,16 @@ void validate_install(const fs::path& root, const fs::path& scratch) {
   if (!is_root()) ns.insert(ns.begin(), "-r");
   ns.insert(ns.end(), {"/bin/sh", "-c",
                        "mount -t tmpfs darwin-deploy-test /dev && mount -t tmpfs darwin-deploy-test /run && "
-                       "mount -o remount,bind,ro /sys && mount --bind " + rule.parent_path().string() + " /etc/udev/rules.d && exec " +
+                       "mount -o remount,bind,ro /sys && mount --bind " + rules.string() + " /etc/udev/rules.d && exec " +
                            udevadm + " test --action=add " + device});
-  const auto u = run(unshare, ns, scratch, "udevadm");
-  ASSERT_EQ(u.exit_code, 0) << "udevadm test in a private mount namespace failed (needs root or user namespaces):\n" << u.err;
+  const auto u = run(unshare, ns, s.dir, "udevadm");
+  ASSERT_EQ(u.exit_code, 0) << "udevadm test in a private mount namespace failed (it needs root or user namespaces, "
+                               "and mount namespaces allowed):\n" << u.err;
   const std::string log = u.out + u.err;
   EXPECT_NE(log.find("Reading rules file: /etc/udev/rules.d/99-darwin-cm730.rules"), std::string::npos) << log;
   for (const auto& l : lines_of(log))
     EXPECT_EQ(l.find("/etc/udev/rules.d/99-darwin-cm730.rules:"), std::string::npos) << "udev: " << l;
-
-  // The init script: POSIX sh syntax, LSB header, the installed paths.
-  const fs::path init = root / "etc/init.d/darwin-walk";
-  const auto n = run("/bin/sh", {"-n", init.string()}, scratch, "sh-n");
-  EXPECT_EQ(n.exit_code, 0) << n.err;
-  const std::string script = slurp(init);
-  for (const char* want : {"### BEGIN INIT INFO", "# Provides:          darwin-walk", "# Default-Start:     2 3 4 5", "### END INIT INFO",
-                           "DAEMON=/opt/darwin-walk/bin/darwin-walk", "CONFIG=/opt/darwin-walk/share/controller/default.yaml", "PORT=/dev/cm730"})
-    EXPECT_NE(script.find(want), std::string::npos) << want;
 }
-
-}  // namespace
 
 TEST(Deploy, InstallsIntoAScratchRootOverSshAndTheFilesPassTheirValidators) {
   Scratch s("install");
