@@ -1,29 +1,40 @@
 #!/usr/bin/env bash
 # Regenerates docs/results/ (the paper's figures and the push-recovery benchmark) and docs/results.md
 # from this checkout: builds, runs darwin-experiment paper and push, and records the commit.
-# About 20-40 min on a 2-core machine (the push sweep). Usage: hil/experiment/update-results.sh [--jobs N]
+# About 20-40 min on a 2-core machine (the push sweep).
+# Usage: hil/experiment/update-results.sh [--jobs N]      (BUILD_DIR=... to use another build tree)
+#        hil/experiment/update-results.sh --docs-only     (rewrite docs/results.md from docs/results/)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 jobs=$(nproc)
+docs_only=0
 if [[ "${1:-}" == "--jobs" ]]; then jobs=${2:?--jobs needs a number}; fi
-./.ci/install-deps
-cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release > /dev/null
-cmake --build build/release --target darwin-experiment darwin-sim darwin-walk
-E=build/release/hil/experiment/darwin-experiment
-commit=$(git rev-parse --short HEAD)
-dirty=$(git status --porcelain --untracked-files=no | grep -q . && echo " (with uncommitted changes)" || true)
+if [[ "${1:-}" == "--docs-only" ]]; then docs_only=1; fi
+build=${BUILD_DIR:-build/release}  # a build tree of this checkout
+E=$build/hil/experiment/darwin-experiment
 out=docs/results
-rm -rf "$out/paper" "$out/push"
-mkdir -p "$out"
 paper_cmd="$E paper --out $out/paper"
 push_cmd="$E push --jobs $jobs --out $out/push --cache build/push-cache"
-$paper_cmd > "$out/paper.txt"
-$push_cmd > /dev/null 2> "$out/push-progress.txt"
-rm -rf "$out/paper/runs" "$out/push/runs" "$out/push/cache"
+if ((docs_only == 0)); then
+  ./.ci/install-deps
+  cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release > /dev/null
+  cmake --build "$build" --target darwin-experiment darwin-sim darwin-walk
+  dirty=$(git status --porcelain --untracked-files=no | grep -q . && echo " (with uncommitted changes)" || true)
+  rm -rf "$out/paper" "$out/push"
+  mkdir -p "$out"
+  $paper_cmd > "$out/paper.txt"
+  $push_cmd > /dev/null 2> "$out/push-progress.txt"
+  rm -rf "$out/paper/runs" "$out/push/runs" "$out/push/cache"
+  git rev-parse --short HEAD > "$out/commit.txt"
+  echo "$dirty" >> "$out/commit.txt"
+fi
+commit=$(head -1 "$out/commit.txt")
+dirty=$(sed -n 2p "$out/commit.txt")
+wall=$(grep -o "in [0-9]* s wall time" "$out/push/push_summary.md" || true)
 {
   echo "# Results"
   echo
-  echo "Made at commit \`$commit\`$dirty on $(date -u +%Y-%m-%d) by \`hil/experiment/update-results.sh\` (this machine: $(nproc) cores)."
+  echo "Made at commit \`$commit\`$dirty by \`hil/experiment/update-results.sh\` on a $(nproc)-core machine (push sweep $wall)."
   echo "Every number and figure below comes from darwin-walk driving darwin-sim's ODE DARwIn-OP over a pty in"
   echo "lockstep, judged from the simulator's ground truth (hil/experiment/README.md says how)."
   echo
@@ -33,6 +44,8 @@ rm -rf "$out/paper/runs" "$out/push/runs" "$out/push/cache"
   echo "$paper_cmd"
   echo "\`\`\`"
   echo
+  # One figure per line ("PNG  title"); older outputs broke long titles over several lines.
+  awk '/^docs\/results\// { if (l != "") print l; l = $0; next } { l = l "; " $0 } END { if (l != "") print l }' "$out/paper.txt" |
   while IFS= read -r line; do
     png=${line%%  *}
     title=${line#*  }
@@ -42,7 +55,7 @@ rm -rf "$out/paper/runs" "$out/push/runs" "$out/push/cache"
     echo
     echo "![${title%%:*}](results/paper/$(basename "$png")) — data: [$(basename "${png%.png}").csv](results/paper/$(basename "${png%.png}").csv)"
     echo
-  done < "$out/paper.txt"
+  done
   echo "## Push recovery"
   echo
   echo "\`\`\`sh"

@@ -301,7 +301,9 @@ int main(int argc, char** argv) {
     if (!r.error.empty()) return fail(1, r.error);
     int failed = 0;
     for (const auto& f : r.figures) {
-      if (f.error.empty()) std::printf("%s  %s\n", f.png.c_str(), f.title.c_str());
+      std::string title = f.title;  // one line per figure: the title's line breaks become "; "
+      for (std::size_t at; (at = title.find('\n')) != std::string::npos;) title.replace(at, 1, "; ");
+      if (f.error.empty()) std::printf("%s  %s\n", f.png.c_str(), title.c_str());
       else std::printf("%s  FAILED: %s\n", f.name.c_str(), f.error.c_str()), ++failed;
     }
     return failed ? 1 : 0;
