@@ -31,6 +31,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "darwin/experiment/child_process.hpp"
@@ -151,7 +152,8 @@ std::string user_name() {
 // allowed, /run/sshd is created (as sshd's own service would).
 class LocalSshd {
  public:
-  explicit LocalSshd(const fs::path& dir) : dir_(dir) {}
+  // extra_config: more sshd_config lines (e.g. SetEnv PATH=... to give the session other tools).
+  explicit LocalSshd(const fs::path& dir, std::string extra_config = "") : dir_(dir), extra_(std::move(extra_config)) {}
   ~LocalSshd() {
     if (proc_) {
       proc_->signal(SIGTERM);
@@ -194,7 +196,7 @@ class LocalSshd {
                                           << "PubkeyAuthentication yes\nPasswordAuthentication no\n"
                                           << "KbdInteractiveAuthentication no\nPermitRootLogin prohibit-password\n"
                                           << "StrictModes no\nUsePAM no\nUseDNS no\n"
-                                          << (sftp.empty() ? "" : "Subsystem sftp " + sftp + "\n");
+                                          << (sftp.empty() ? "" : "Subsystem sftp " + sftp + "\n") << extra_;
       const std::string cmd = sshd + " -D -e -f " + (dir_ / "sshd_config").string();
       if (namespace_run)
         proc_ = std::make_unique<ChildProcess>(
@@ -234,6 +236,7 @@ class LocalSshd {
 
  private:
   fs::path dir_;
+  std::string extra_;
   int port_ = -1;
   std::unique_ptr<ChildProcess> proc_;
 };
@@ -576,6 +579,33 @@ TEST(Deploy, RefusedKeyIsOneErrorLine) {
   EXPECT_EQ(r.exit_code, 4);
   expect_one_error_line(r, "refused the ssh key");
   EXPECT_FALSE(fs::exists(s.dir / "root"));
+}
+
+// The robot check before anything is copied: the session's uname is a script that answers like an
+// old Ubuntu (Linux 2.6.31) or an ARM board; darwin-deploy refuses with exit 5, one line, and leaves
+// no staging directory.
+TEST(Deploy, RefusesARobotTheBinariesCannotRunOn) {
+  struct Case {
+    std::string machine, kernel, what;
+  };
+  for (const Case& c : {Case{"i686", "2.6.31-20-generic", "need Linux 3.2 or newer"},
+                        Case{"armv7l", "5.10.0", "is an armv7l machine, not x86"}}) {
+    SCOPED_TRACE(c.machine + " " + c.kernel);
+    Scratch s("robotcheck");
+    fs::create_directories(s.dir / "fakebin");
+    std::ofstream(s.dir / "fakebin/uname") << "#!/bin/sh\ncase \"$1\" in -m) echo " << c.machine << ";; -r) echo " << c.kernel
+                                           << ";; *) echo Linux;; esac\n";
+    fs::permissions(s.dir / "fakebin/uname", fs::perms::owner_all);
+    LocalSshd sshd(s.dir, "SetEnv PATH=" + (s.dir / "fakebin").string() + ":/usr/bin:/bin\n");
+    const auto why = sshd.start();
+    ASSERT_EQ(why, "") << why;
+    auto args = sshd.ssh_args();
+    args.insert(args.end(), {"--target-dir", (s.dir / "root").string(), "127.0.0.1"});
+    const auto r = deploy(args, s.dir);
+    EXPECT_EQ(r.exit_code, 5) << r.out << r.err;
+    expect_one_error_line(r, c.what);
+    EXPECT_TRUE(!fs::exists(s.dir / "root") || fs::is_empty(s.dir / "root")) << "the staging directory was left behind";
+  }
 }
 
 TEST(Deploy, MissingBuildToolsIsOneErrorLine) {
