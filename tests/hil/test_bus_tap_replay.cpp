@@ -15,6 +15,7 @@
 #include "darwin/hil/pty_offer.hpp"
 #include "darwin/hil/serial_link.hpp"
 #include "darwin/protocols/control_table.hpp"
+#include "recording_link_options.hpp"
 #include "scripted_peer.hpp"
 
 namespace {
@@ -29,18 +30,8 @@ using Kind = darwin::hil::ReplyDifference::Kind;
 
 bool contains(const std::string& hay, const std::string& needle) { return hay.find(needle) != std::string::npos; }
 
-hil::SerialOptions quiet() {
-  hil::SerialOptions o;
-  o.diagnostics = [](std::string_view) {};
-  return o;
-}
-
-hil::BusMasterConfig patient() {
-  hil::BusMasterConfig c;
-  c.retries = 0;
-  c.timing.margin = 300ms;  // a loaded CI machine must not turn into a timeout in the recording
-  return c;
-}
+using darwin::hil::test::patient;
+using darwin::hil::test::quiet;
 
 class TapReplay : public ::testing::Test {
  protected:

@@ -7,6 +7,7 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -20,6 +21,7 @@
 #include "darwin/hil/serial_link.hpp"
 #include "darwin/protocols/control_table.hpp"
 #include "process.hpp"
+#include "recording_link_options.hpp"
 #include "scripted_peer.hpp"
 
 #ifndef DXL_BINARY
@@ -47,19 +49,8 @@ std::string slurp(const std::string& path) {
   return ss.str();
 }
 
-hil::SerialOptions quiet() {
-  hil::SerialOptions o;
-  o.diagnostics = [](std::string_view) {};
-  return o;
-}
-
-// No retries (the recording would show them) and a margin a loaded CI machine cannot exceed.
-hil::BusMasterConfig patient() {
-  hil::BusMasterConfig c;
-  c.retries = 0;
-  c.timing.margin = 300ms;
-  return c;
-}
+using darwin::hil::test::patient;
+using darwin::hil::test::quiet;
 
 class DxlTap : public ::testing::Test {
  protected:
@@ -201,6 +192,13 @@ TEST_F(DxlTap, KilledTapLeavesAValidRecording) {
   ASSERT_TRUE(link.link);
   hil::BusMaster bus(*link.link, patient());
   for (int i = 0; i < 20; ++i) EXPECT_TRUE(bus.ping(1).ok());
+  // The tap forwards a chunk before it records it: give it a moment to record the last reply, so
+  // that the kill below, not the race, decides what the file holds.
+  for (auto end = std::chrono::steady_clock::now() + 2s; std::chrono::steady_clock::now() < end;) {
+    const auto text = slurp(recording);
+    if (std::count(text.begin(), text.end(), '<') >= 20) break;
+    std::this_thread::sleep_for(5ms);
+  }
   tap->signal(SIGKILL);
   tap->wait(10s);
   const auto d = dxl({"decode", recording});
