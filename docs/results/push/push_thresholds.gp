@@ -182,28 +182,28 @@ set multiplot layout 2,2 title "Largest push survived (0.1 s at the trunk, walki
 set title "push +y"
 set xlabel "gait phase at the push"
 set ylabel "impulse survived (N s)"
-set xtics rotate by -30 ("standing" 0, "double_support" 1, "ss_left_early" 2, "ss_left_mid" 3, "ss_left_late" 4, "ss_right_early" 5, "ss_right_mid" 6, "ss_right_late" 7, "paper" 8)
+set xtics rotate by -30 noenhanced ("standing" 0, "double_support" 1, "ss_left_early" 2, "ss_left_mid" 3, "ss_left_late" 4, "ss_right_early" 5, "ss_right_mid" 6, "ss_right_late" 7, "paper" 8)
 set xrange [-0.5:8.5]
 set yrange [0:*]
 plot $d0_0 using 1:2 with linespoints title "preview", $d0_1 using 1:2 with linespoints title "gyro", $d0_2 using 1:2 with linespoints title "fuzzy", $d0_3 using 1:2 with linespoints title "lqr"
 set title "push -y"
 set xlabel "gait phase at the push"
 set ylabel "impulse survived (N s)"
-set xtics rotate by -30 ("standing" 0, "double_support" 1, "ss_left_early" 2, "ss_left_mid" 3, "ss_left_late" 4, "ss_right_early" 5, "ss_right_mid" 6, "ss_right_late" 7, "paper" 8)
+set xtics rotate by -30 noenhanced ("standing" 0, "double_support" 1, "ss_left_early" 2, "ss_left_mid" 3, "ss_left_late" 4, "ss_right_early" 5, "ss_right_mid" 6, "ss_right_late" 7, "paper" 8)
 set xrange [-0.5:8.5]
 set yrange [0:*]
 plot $d1_0 using 1:2 with linespoints title "preview", $d1_1 using 1:2 with linespoints title "gyro", $d1_2 using 1:2 with linespoints title "fuzzy", $d1_3 using 1:2 with linespoints title "lqr"
 set title "push +x"
 set xlabel "gait phase at the push"
 set ylabel "impulse survived (N s)"
-set xtics rotate by -30 ("standing" 0, "double_support" 1, "ss_left_early" 2, "ss_left_mid" 3, "ss_left_late" 4, "ss_right_early" 5, "ss_right_mid" 6, "ss_right_late" 7, "paper" 8)
+set xtics rotate by -30 noenhanced ("standing" 0, "double_support" 1, "ss_left_early" 2, "ss_left_mid" 3, "ss_left_late" 4, "ss_right_early" 5, "ss_right_mid" 6, "ss_right_late" 7, "paper" 8)
 set xrange [-0.5:8.5]
 set yrange [0:*]
 plot $d2_0 using 1:2 with linespoints title "preview", $d2_1 using 1:2 with linespoints title "gyro", $d2_2 using 1:2 with linespoints title "fuzzy", $d2_3 using 1:2 with linespoints title "lqr"
 set title "push -x"
 set xlabel "gait phase at the push"
 set ylabel "impulse survived (N s)"
-set xtics rotate by -30 ("standing" 0, "double_support" 1, "ss_left_early" 2, "ss_left_mid" 3, "ss_left_late" 4, "ss_right_early" 5, "ss_right_mid" 6, "ss_right_late" 7, "paper" 8)
+set xtics rotate by -30 noenhanced ("standing" 0, "double_support" 1, "ss_left_early" 2, "ss_left_mid" 3, "ss_left_late" 4, "ss_right_early" 5, "ss_right_mid" 6, "ss_right_late" 7, "paper" 8)
 set xrange [-0.5:8.5]
 set yrange [0:*]
 plot $d3_0 using 1:2 with linespoints title "preview", $d3_1 using 1:2 with linespoints title "gyro", $d3_2 using 1:2 with linespoints title "fuzzy", $d3_3 using 1:2 with linespoints title "lqr"

@@ -62,7 +62,7 @@ std::string render_plot(const PlotFigure& f, const std::filesystem::path& png, c
     gp << "set title " << quoted(panel.title) << "\nset xlabel " << quoted(panel.xlabel) << "\nset ylabel "
        << quoted(panel.ylabel) << "\n";
     if (!panel.xtic_labels.empty()) {
-      gp << "set xtics rotate by -30 (";
+      gp << "set xtics rotate by -30 noenhanced (";  // category names are literal (ss_left_mid)
       for (std::size_t i = 0; i < panel.xtic_labels.size(); ++i) gp << (i ? ", " : "") << quoted(panel.xtic_labels[i]) << ' ' << i;
       gp << ")\nset xrange [-0.5:" << panel.xtic_labels.size() - 0.5 << "]\n";
     } else {
