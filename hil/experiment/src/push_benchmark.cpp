@@ -196,18 +196,13 @@ PushBenchmarkResult run_push_benchmark(const PushBenchmarkConfig& c, const std::
     ref.mode = c.modes[i];
     const auto r = sweep.run("reference-" + ref.mode, sweep.scenario_with({}),
                              {"--balance", ref.mode, "--walk", c.walk_command + "@" + fmt(c.reference_walk_s)});
-    if (r.completed && fell(r.truth)) {
+    if (r.completed && (fell(r.truth) || r.walk_exit == 5)) {
       ref.fell = true;
       ref.error = "the undisturbed walk fell (" + ref.mode + ")";
       return;
     }
     if (!r.completed || (r.walk_exit != 0 && r.walk_exit != 5)) {
       ref.error = r.completed ? "darwin-walk exited " + std::to_string(r.walk_exit) + ": " + first_line(r.walk_stderr) : r.error;
-      return;
-    }
-    ref.fell = fell(r.truth) || r.walk_exit == 5;
-    if (ref.fell) {
-      ref.error = "the undisturbed walk fell";
       return;
     }
     const auto track = foot_relative_tracking(r.truth, r.controller);
@@ -219,7 +214,7 @@ PushBenchmarkResult run_push_benchmark(const PushBenchmarkConfig& c, const std::
       sweep.walk_start = t[0], sweep.period = t[1] - t[0];
     }
     say("reference walk, " + ref.mode + ": foot-relative tracking " + fmt(1000 * ref.tracking_rms_m, "%.1f") + " mm" +
-        (ref.fell ? ", FELL" : "") + (ref.error.empty() ? "" : "; " + ref.error));
+        (ref.error.empty() ? "" : "; " + ref.error));
   });
   if (!result.references[0].error.empty()) {
     result.error = "reference walk (" + c.modes[0] + "): " + result.references[0].error;
@@ -442,20 +437,10 @@ std::string write_push_results(const PushBenchmarkConfig& c, const PushBenchmark
                                std::string& warning) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  auto write = [&](const std::string& name, const std::string& text) {
-    const auto path = dir / name, tmp = dir / (name + ".tmp");
-    {
-      std::ofstream out(tmp);
-      out << text;
-      if (!out.flush()) return false;
-    }
-    std::filesystem::rename(tmp, path, ec);
-    return !ec;
-  };
   for (const auto& [name, text] : {std::pair{"push_thresholds.csv", cells_csv(r)}, std::pair{"push_references.csv", references_csv(r)},
                                    std::pair{"push_comparisons.csv", comparisons_csv(r)},
                                    std::pair{"push_summary.md", summary_markdown(c, r)}})
-    if (!write(name, text)) return "cannot write " + (dir / name).string();
+    if (!write_file_whole(dir / name, text)) return "cannot write " + (dir / name).string();
   if (!r.cells.empty()) warning = plot_thresholds(c, r, dir / "push_thresholds.png");
   return {};
 }

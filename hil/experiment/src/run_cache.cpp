@@ -32,6 +32,18 @@ std::string content_fingerprint(const std::filesystem::path& path) {
   return hash_hex(ss.str());
 }
 
+bool write_file_whole(const std::filesystem::path& path, const std::string& text) {
+  const auto tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << text;
+    if (!out.flush()) return false;
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  return !ec;
+}
+
 RunCache::RunCache(std::filesystem::path dir) : dir_(std::move(dir)) {}
 
 std::filesystem::path RunCache::path_of(const std::string& key) const { return dir_ / (hash_hex(key) + ".run"); }

@@ -12,6 +12,7 @@
 
 #include "darwin/experiment/paper_experiment.hpp"
 #include "darwin/experiment/push_benchmark.hpp"
+#include "darwin/experiment/run_cache.hpp"
 
 namespace {
 
@@ -39,17 +40,6 @@ std::string find_program(const std::string& name, const std::string& build_subdi
   return {};
 }
 
-bool write_file(const std::filesystem::path& path, const std::string& text) {
-  const auto tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out.flush()) return false;
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  return !ec;
-}
 
 int fail(int code, const std::string& message) {
   std::fprintf(stderr, "darwin-experiment: %s\n", message.c_str());
@@ -198,7 +188,7 @@ int emit_jobs(const PushOptions& o) {
   if (!c.measure_cells) sweep.push_back("--compare-only");
   std::string args_text;
   for (const auto& a : sweep) args_text += a + "\n";
-  if (!write_file(o.emit_jobs, text) || !write_file(o.out / "sweep.args", args_text))
+  if (!write_file_whole(o.emit_jobs, text) || !write_file_whole(o.out / "sweep.args", args_text))
     return fail(1, "cannot write " + o.emit_jobs + " or " + (o.out / "sweep.args").string());
   std::fprintf(stderr, "darwin-experiment: %d jobs in %s; run them (e.g. parallel --jobs 2 < %s), then: darwin-experiment collect %s\n",
                lines, o.emit_jobs.c_str(), o.emit_jobs.c_str(), o.out.c_str());

@@ -28,6 +28,10 @@ class RunCache {
 std::string file_fingerprint(const std::filesystem::path& path);
 // Its whole content, hashed (for configs and scenarios, whose edits must invalidate the cache).
 std::string content_fingerprint(const std::filesystem::path& path);
+// Writes `text` to path.tmp, then renames it to `path`: a reader never sees half a file. False if
+// either step fails (the old file, if any, is then left as it was).
+bool write_file_whole(const std::filesystem::path& path, const std::string& text);
+
 // FNV-1a, 64 bit, as 16 hex digits: stable across runs and builds (unlike std::hash).
 std::string hash_hex(const std::string& text);
 
