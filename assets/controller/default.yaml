@@ -119,6 +119,21 @@ imu:
 startup:
   move_time: 2.0        # glide from the present pose to the standing pose (s)
   settle_time: 0.5      # hold before walking (s)
+  # Checked at connect, before anything moves; a failure names every problem, turns the head LED red
+  # and exits 4. Defaults: the DARwIn-OP's parts (docs/dynamixel-cm730-mx28.md).
+  checks: true
+  min_voltage_v: 10.0   # CM730 VOLTAGE; the MX-28's operating range starts at 10 V (ROBOTIS e-manual)
+  cm730_model: 29440    # 0x7300
+  servo_model: 29       # MX-28
+  min_servo_firmware: 27  # 0x1B: the ROBOTIS framework refuses 4096-step motion on older MX-28 firmware
+
+# The CM730's buttons (darwin-walk --buttons): START walks the --walk schedule and, pressed again,
+# finishes the step and stands; MODE (while standing) steps through `modes`. Which physical button
+# sets bit 0 is UNCONFIRMED (framework: MODE; firmware pin names: START): swap the bits if yours differ.
+buttons:
+  mode_bit: 0
+  start_bit: 1
+  modes: [preview, gyro, fuzzy, lqr]
 
 safety:
   fall_tilt_deg: 40.107   # 0.7 rad

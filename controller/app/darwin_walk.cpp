@@ -31,14 +31,26 @@ int fail(int code, const std::string& message) {
   return code;
 }
 
-void print_summary(const WalkResult& r, BalanceMode mode) {
+void print_startup(const io::StartupReport& r, bool checked) {
+  if (!checked) {
+    std::printf("darwin-walk: %d servos answer; start-up checks disabled (startup.checks)\n", r.servos);
+  } else {
+    std::printf("darwin-walk: start-up checks passed: CM730 model 0x%04X firmware 0x%02X, %d servos (firmware 0x%02X..0x%02X), "
+                "%.1f V, no alarms%s\n",
+                r.cm730_model, r.cm730_firmware, r.servos, r.min_servo_firmware, r.max_servo_firmware, r.voltage_v,
+                r.fsr_left || r.fsr_right ? ", FSR feet" : "");
+  }
+  std::fflush(stdout);
+}
+
+void print_summary(const WalkResult& r) {
   const WalkStats& s = r.stats;
   std::printf("darwin-walk: %s after %.2f s; %ld steps; ZMP tracking RMS (%s estimate vs reference) %.1f mm; "
               "bus: %llu transactions, %llu retries; %d realtime overruns; %d goals clamped to servo limits; "
               "balance %s, u_s RMS %.3f m/s^3\n",
               r.reason.c_str(), s.walked_s, s.steps, s.zmp_from_fsr ? "FSR" : "IMU", 1000.0 * s.zmp_rms_m,
               static_cast<unsigned long long>(s.bus.transactions), static_cast<unsigned long long>(s.bus.retries),
-              s.overruns, s.clamped_goals, to_string(mode), s.u_s_rms);
+              s.overruns, s.clamped_goals, to_string(r.balance_mode), s.u_s_rms);
 }
 
 // The paper's Fig. 5 data: F (integral gain Gi), G (state gain Gx), the parameters, then Gp(l).
@@ -73,7 +85,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> walk_args;
   double duration = 10.0;
   std::uint32_t baud = 1'000'000;
-  bool print_gains = false;
+  bool print_gains = false, buttons = false;
   std::string print_csv;
   std::string balance_arg;
   double timeout_margin_ms = 5.0;
@@ -93,6 +105,10 @@ int main(int argc, char** argv) {
                  "balance loop: preview (preview control alone), gyro (plus IMU joint feedback; default), "
                  "fuzzy (supervisory fuzzy u_s on the state estimate), lqr (its crisp LQR gain); overrides balance.mode")
       ->check(CLI::IsMember({"preview", "gyro", "fuzzy", "lqr"}));
+  cli.add_flag("--buttons", buttons,
+               "the CM730's buttons run the walk: stand until START, walk the --walk schedule, START again to "
+               "finish the step and stand, MODE (standing) for the next balance mode (buttons.modes); "
+               "runs until SIGTERM/SIGINT");
   cli.add_flag("--print-gains", print_gains, "print the preview-control gains and the DARE residual, then exit");
   cli.add_option("--print-csv", print_csv,
                  "print, as CSV, preview-gains (Gp(l) against preview time; F = Gi and G = Gx in the header) or "
@@ -137,6 +153,8 @@ int main(int argc, char** argv) {
     if (auto reach = check_reachable(seg->command, cfg.generator); !reach.empty()) return fail(kExitUsage, reach);
     schedule.push_back(*seg);
   }
+  if (schedule.empty() && buttons)
+    return fail(kExitUsage, "--buttons needs --walk: the schedule START walks (e.g. --walk 0.1,0,0@30)");
   if (schedule.empty()) schedule.push_back({WalkCommand{}, duration});  // stand for --duration
   if (!log_path.empty() && !loop->open_log(log_path, error)) return fail(kExitUsage, error);
 
@@ -149,17 +167,20 @@ int main(int argc, char** argv) {
   hil::BusMaster bus(*opened.link, bus_config);
   io::DxlRobotConfig robot_config;
   robot_config.imu = cfg.imu;
+  robot_config.checks = cfg.startup_checks;
   io::DxlRobot robot(bus, robot_config);
   if (auto r = robot.connect(); !r.ok()) return fail(kExitRobot, r.message);
+  print_startup(robot.startup_report(), cfg.startup_checks.enabled);
 
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   WalkLoopOptions options;
   options.clock = clock_name == "lockstep" ? ClockMode::Lockstep : ClockMode::Realtime;
   options.stop = &g_stop;
+  options.buttons = buttons;
   const WalkResult result = loop->run(robot, schedule, options);
   if (!result.log_error.empty()) std::fprintf(stderr, "darwin-walk: %s; stopping the walk\n", result.log_error.c_str());
   if (!result.completed) return fail(result.exit_code, result.reason);
-  print_summary(result, cfg.balance_mode);
+  print_summary(result);
   return result.exit_code;
 }

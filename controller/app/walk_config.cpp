@@ -8,6 +8,7 @@
 #include <numbers>
 #include <set>
 #include <sstream>
+#include <type_traits>
 
 namespace darwin::controller::app {
 
@@ -284,7 +285,49 @@ std::string load_walk_config(const std::string& path, WalkConfig& c) {
                          }}});
        }},
       {"startup", [&](const YAML::Node& n, const std::string& k) {
-         section(n, k, {{"move_time", num(c.startup_move_time)}, {"settle_time", num(c.startup_settle_time)}});
+         auto& sc = c.startup_checks;
+         // A whole number in [lo, hi].
+         auto whole = [](auto& dst, double lo, double hi) {
+           return [&dst, lo, hi](const YAML::Node& v, const std::string& kk) {
+             const double x = number(v, kk);
+             if (x < lo || x > hi || x != std::floor(x))
+               throw ConfigError{kk + ": a whole number in [" + std::to_string(static_cast<long>(lo)) + ", " +
+                                 std::to_string(static_cast<long>(hi)) + "]" + where(v)};
+             dst = static_cast<std::remove_reference_t<decltype(dst)>>(x);
+           };
+         };
+         section(n, k, {{"move_time", num(c.startup_move_time)}, {"settle_time", num(c.startup_settle_time)},
+                        {"checks", [&](const YAML::Node& v, const std::string& kk) {
+                           try { sc.enabled = v.as<bool>(); } catch (const YAML::Exception&) {
+                             throw ConfigError{kk + ": true or false" + where(v)};
+                           }
+                         }},
+                        {"min_voltage_v", num(sc.min_voltage_v)},
+                        {"cm730_model", whole(sc.cm730_model, 0, 65535)},
+                        {"servo_model", whole(sc.servo_model, 0, 65535)},
+                        {"min_servo_firmware", whole(sc.min_servo_firmware, 0, 255)}});
+       }},
+      {"buttons", [&](const YAML::Node& n, const std::string& k) {
+         auto bit = [](int& dst) {
+           return [&dst](const YAML::Node& v, const std::string& kk) {
+             const double x = number(v, kk);
+             if (x < 0 || x > 7 || x != std::floor(x)) throw ConfigError{kk + ": a bit number 0..7" + where(v)};
+             dst = static_cast<int>(x);
+           };
+         };
+         section(n, k, {{"mode_bit", bit(c.buttons.mode_bit)}, {"start_bit", bit(c.buttons.start_bit)},
+                        {"modes", [&](const YAML::Node& v, const std::string& kk) {
+                           if (!v.IsSequence() || v.size() == 0)
+                             throw ConfigError{kk + ": a non-empty list of balance modes" + where(v)};
+                           c.buttons.modes.clear();
+                           for (const auto& m : v) {
+                             BalanceMode mode{};
+                             const auto s = m.IsScalar() ? m.Scalar() : std::string();
+                             if (!parse_balance_mode(s, mode))
+                               throw ConfigError{kk + ": preview, gyro, fuzzy or lqr, got '" + s + "'" + where(m)};
+                             c.buttons.modes.push_back(mode);
+                           }
+                         }}});
        }},
       {"safety", [&](const YAML::Node& n, const std::string& k) {
          section(n, k, {{"fall_tilt_deg", deg(c.fall_tilt_rad)},
@@ -324,6 +367,10 @@ std::string validate(const WalkConfig& c) {
   if (auto e = darwin::controller::validate(c.balance); !e.empty()) return e;
   if (auto e = darwin::controller::validate(c.fuzzy); !e.empty()) return e;
   if (c.imu.gyro.dps_per_count <= 0) return "imu.gyro_dps_per_count must be positive";
+  if (!(c.startup_checks.min_voltage_v >= 0 && c.startup_checks.min_voltage_v < 25))
+    return "startup.min_voltage_v must be in [0, 25) V";
+  if (c.buttons.mode_bit == c.buttons.start_bit) return "buttons.mode_bit and buttons.start_bit must differ";
+  if (c.buttons.modes.empty()) return "buttons.modes must not be empty";
   return {};
 }
 

@@ -4,6 +4,7 @@
 // not silently fall back to a default); every error names the key and its line.
 #include <array>
 #include <string>
+#include <vector>
 
 #include "darwin/controller/balance.hpp"
 #include "darwin/controller/compliance.hpp"
@@ -25,6 +26,15 @@ enum class BalanceMode { Preview, Gyro, Fuzzy, Lqr };
 const char* to_string(BalanceMode m);
 // "preview" | "gyro" | "fuzzy" | "lqr"; false for anything else.
 bool parse_balance_mode(const std::string& text, BalanceMode& mode);
+
+// The CM730's MODE and START buttons (`buttons:`; darwin-walk --buttons). Which physical button sets
+// BUTTON bit 0 is UNCONFIRMED (the ROBOTIS framework and e-manual say MODE, the firmware source's pin
+// names say START), hence the bits are configurable.
+struct ButtonParams {
+  int mode_bit = 0, start_bit = 1;
+  // MODE steps through these balance modes, in order, wrapping round.
+  std::vector<BalanceMode> modes{BalanceMode::Preview, BalanceMode::Gyro, BalanceMode::Fuzzy, BalanceMode::Lqr};
+};
 
 struct WalkConfig {
   PatternGeneratorParams generator;
@@ -59,6 +69,8 @@ struct WalkConfig {
   double fall_tilt_rad = 0.7;       // trunk tilt (from the IMU estimate) treated as a fall
   double tilt_filter_time_constant = 0.5;  // s, complementary filter accel/gyro
   int max_consecutive_bus_failures = 20;
+  io::StartupChecks startup_checks;  // startup.*: what connect() checks before anything moves
+  ButtonParams buttons;
 
   WalkConfig();
   // `compliance` with the stiffness of each leg joint from its P gain and stall_torque.

@@ -87,6 +87,7 @@ std::unique_ptr<WalkLoop> WalkLoop::create(const WalkConfig& cfg, std::string& e
 WalkLoop::WalkLoop(const WalkConfig& cfg, WalkingPatternGenerator generator, FuzzySupervisor supervisor,
                    AttitudeFilter trunk, StateEstimator estimator, const TickOutput& standing)
     : config_(cfg),
+      mode_(cfg.balance_mode),
       compliance_(cfg.compliance_params()),
       generator_(std::move(generator)),
       supervisor_(std::move(supervisor)),
@@ -119,6 +120,10 @@ std::vector<std::string> WalkLoop::log_columns() {
     columns.push_back(c);
   for (const char* i : {"N", "Z", "P"})
     for (const char* l : {"N", "Z", "P"}) columns.push_back(std::string("w_") + i + l);
+  // The operator panel (operator_panel.hpp): its state (0 checking, 1 ready, 2 walking, 3 stopping,
+  // 4 fault) and balance mode (0 preview, 1 gyro, 2 fuzzy, 3 lqr) for this tick, the CM730 BUTTON and
+  // LED registers as read back in this period's BULK_READ (before this tick's LED write, if any).
+  for (const char* c : {"panel_state", "balance_mode", "buttons", "led_panel", "led_head", "led_eye"}) columns.push_back(c);
   return columns;
 }
 
@@ -177,8 +182,8 @@ WalkLoop::BalanceTerms WalkLoop::balance_terms(const TickOutput& sent) {
              e.com_acceleration.y() - sent.com_acceleration.y()};
   b.accel = e.trunk_acceleration;
   // The estimate runs in every mode (the log carries it); only fuzzy / lqr feed it back.
-  if (!closes_loop(config_.balance_mode)) return b;
-  if (config_.balance_mode == BalanceMode::Fuzzy) {
+  if (!closes_loop(mode_)) return b;
+  if (mode_ == BalanceMode::Fuzzy) {
     const FuzzyOutput f = supervisor_.evaluate(b.accel.x(), b.accel.y(), b.err_x, b.err_y);
     b.input.u_s = f.u_s;
     b.weights = f.weights;
@@ -190,7 +195,7 @@ WalkLoop::BalanceTerms WalkLoop::balance_terms(const TickOutput& sent) {
 
 std::array<double, io::kJoints> WalkLoop::pose_for(const TickOutput& out) const {
   // The IMU joint feedback is the gyro mode only.
-  if (config_.balance_mode != BalanceMode::Gyro) return full_pose(config_, compliance_, out);
+  if (mode_ != BalanceMode::Gyro) return full_pose(config_, compliance_, out);
   const io::RobotState& state = run_.state;
   TrunkAttitude attitude;
   if (trunk_.initialised() && state.imu_valid) {
@@ -240,7 +245,7 @@ Eigen::Vector2d WalkLoop::measured_zmp(const TickOutput& out) {
 
 void WalkLoop::fill_row(double t, double t_run, const WalkCommand& command, const BalanceTerms& b,
                         const TickOutput& out, const Eigen::Vector2d& zmp_meas,
-                        const std::array<double, io::kJoints>& pose) {
+                        const std::array<double, io::kJoints>& pose, const OperatorPanel& panel) {
   const io::RobotState& state = run_.state;
   row_.assign({t, out.zmp_reference.x(), out.zmp_reference.y(), out.com.x(), out.com.y(), zmp_meas.x(), zmp_meas.y(),
                b.input.u_s.x(), b.input.u_s.y(), static_cast<double>(out.phase), command.vx, command.vy,
@@ -257,7 +262,16 @@ void WalkLoop::fill_row(double t, double t_run, const WalkCommand& command, cons
                            est ? e.com_velocity.y() : 0.0, b.accel.x(), b.accel.y(), b.err_x(0), b.err_x(1),
                            b.err_x(2), b.err_y(0), b.err_y(1), b.err_y(2)});
   row_.insert(row_.end(), b.weights.begin(), b.weights.end());
+  const io::Indicators& leds = state.indicators;
+  row_.insert(row_.end(), {static_cast<double>(panel.state()), static_cast<double>(mode_), static_cast<double>(state.buttons),
+                           static_cast<double>(leds.panel), static_cast<double>(leds.head), static_cast<double>(leds.eye)});
   row_pending_ = true;
+}
+
+void WalkLoop::show(const OperatorPanel& panel) {
+  const io::Indicators want = panel.indicators();
+  if (run_.shown && *run_.shown == want) return;
+  if (run_.robot->set_indicators(want).ok()) run_.shown = want;
 }
 
 void WalkLoop::write_pending_row() {
@@ -276,6 +290,8 @@ WalkResult WalkLoop::lost(const std::string& what) {
   r.reason = what;
   r.completed = false;
   r.log_error = run_.log_error;
+  r.balance_mode = mode_;
+  r.walks = run_.walks;
   r.stats = run_.stats;
   r.stats.bus = run_.robot->bus_stats();
   return r;
@@ -287,6 +303,8 @@ WalkResult WalkLoop::finish() {
   out.exit_code = r.exit_code;
   out.reason = r.exit_reason;
   out.log_error = r.log_error;
+  out.balance_mode = mode_;
+  out.walks = r.walks;
   out.stats = r.stats;
   out.stats.zmp_from_fsr = r.fsr_samples > r.zmp_samples / 2;
   out.stats.zmp_rms_m = r.zmp_samples ? std::sqrt(r.zmp_err_sq / static_cast<double>(r.zmp_samples)) : 0.0;
@@ -313,10 +331,16 @@ WalkResult WalkLoop::run(io::Robot& robot, std::span<const WalkSegment> schedule
   const int settle_ticks = static_cast<int>(std::ceil(config_.startup_settle_time / T));
   if (!start_up(move_ticks, settle_ticks)) return lost("lost the robot during start-up: " + run_.bus_error);
 
-  // Walk the schedule, then finish the step and stand.
+  // Walk the schedule, then finish the step and stand (operator_panel.hpp: with buttons, START
+  // walks it, START stops it, MODE picks the balance mode, only a stop request ends the run).
   generator_.reset();
+  OperatorPanel panel(config_.buttons, options.buttons, config_.balance_mode);
+  mode_ = panel.mode();
   const double schedule_end = schedule_duration(schedule);
+  double walk_began = options.buttons ? -1 : 0;  // controller time the schedule started at
   double stop_began = -1;
+  run_.walks = options.buttons ? 0 : 1;
+  show(panel);
   // The plan whose pose the last bus read answered (the estimator compares the read with it).
   TickOutput sent = standing_;
   while_waiting_ = [this] { write_pending_row(); };
@@ -324,16 +348,7 @@ WalkResult WalkLoop::run(io::Robot& robot, std::span<const WalkSegment> schedule
     const double t = static_cast<double>(k) * T;
     run_.stats.walked_s = t + T;
     WalkCommand command;
-    bool stopping = stop_requested() || run_.exit_code != kExitOk;
-    if (!stopping) {
-      command = command_at(schedule, t);
-      if (t >= schedule_end) stopping = true;
-    }
-    if (stopping) {
-      command = WalkCommand{};
-      if (stop_began < 0) stop_began = t;
-      if (stop_requested() && run_.exit_reason == "schedule done") run_.exit_reason = "interrupted";
-    }
+    if (panel.state() == PanelState::Walking) command = command_at(schedule, t - walk_began);
     BalanceTerms balance = balance_terms(sent);
     balance.input.command = command;
     const TickOutput out = generator_.tick(balance.input);
@@ -359,14 +374,28 @@ WalkResult WalkLoop::run(io::Robot& robot, std::span<const WalkSegment> schedule
       run_.last_step_index = steps.front().index;
       ++run_.stats.steps;
     }
-    if (log_.is_open()) fill_row(t, static_cast<double>(move_ticks + settle_ticks + k) * T, command, balance, out, zmp_meas, pose);
+    if (log_.is_open())
+      fill_row(t, static_cast<double>(move_ticks + settle_ticks + k) * T, command, balance, out, zmp_meas, pose, panel);
     if (trunk_.initialised() && trunk_.tilt() > config_.fall_tilt_rad && run_.exit_code == kExitOk) {
       run_.exit_code = kExitFell;
       run_.exit_reason = "fall detected (trunk tilt " + std::to_string(trunk_.tilt() * 180 / std::numbers::pi) + " deg)";
       break;  // no point finishing a step on the floor
     }
-    if (stop_began >= 0 && !generator_.planner().walking() && out.phase == GaitPhase::Standing) break;
-    if (stop_began >= 0 && t - stop_began > config_.stop_timeout) {
+
+    // The panel sees this period's read: the buttons, and whether the plan now stands still.
+    PanelInput in;
+    in.buttons = run_.state.cm730_valid ? run_.state.buttons : 0;
+    in.stop_requested = stop_requested() || run_.exit_code != kExitOk;
+    in.schedule_done = walk_began >= 0 && t + T - walk_began >= schedule_end;
+    in.standing = !generator_.planner().walking() && out.phase == GaitPhase::Standing;
+    const PanelState before = panel.state();
+    if (panel.update(in)) walk_began = t + T, ++run_.walks;
+    mode_ = panel.mode();
+    if (panel.state() == PanelState::Stopping && before != PanelState::Stopping) stop_began = t + T;
+    if (stop_requested() && run_.exit_reason == "schedule done") run_.exit_reason = "interrupted";
+    if (panel.finished()) break;
+    show(panel);
+    if (panel.state() == PanelState::Stopping && t - stop_began > config_.stop_timeout) {
       run_.exit_reason += "; did not come to a stand within safety.stop_timeout";
       break;
     }
@@ -374,6 +403,13 @@ WalkResult WalkLoop::run(io::Robot& robot, std::span<const WalkSegment> schedule
   write_pending_row();
   while_waiting_ = {};
   // Safe state: hold the last (standing) pose with torque on; a fallen robot is released instead.
+  if (run_.exit_code == kExitFell || run_.exit_code == kExitRobot) {
+    panel.fault();
+    show(panel);
+  } else {
+    run_.shown.reset();  // the run is over: ready (or, without buttons, ready to be run again)
+    show(OperatorPanel(config_.buttons, true, mode_));
+  }
   if (run_.exit_code == kExitFell) robot.release();
   return finish();
 }

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "csv_log.hpp"
+#include "operator_panel.hpp"
 #include "darwin/controller/fuzzy_supervisor.hpp"
 #include "darwin/controller/io/robot.hpp"
 #include "darwin/controller/servo_lag.hpp"
@@ -38,6 +39,9 @@ struct WalkLoopOptions {
   ClockMode clock = ClockMode::Realtime;
   // When it becomes true (a signal handler, another thread): finish the step and stand. May be null.
   const std::atomic<bool>* stop = nullptr;
+  // The CM730's buttons run the walk (operator_panel.hpp): stand Ready until START, walk the
+  // schedule, START again to stop, MODE to pick the balance mode; only `stop` ends the run.
+  bool buttons = false;
 };
 
 struct WalkStats {
@@ -60,6 +64,8 @@ struct WalkResult {
   // (standing, or released after a fall).
   bool completed = true;
   std::string log_error;  // non-empty when a log write failed (the walk then stopped)
+  BalanceMode balance_mode = BalanceMode::Gyro;  // at the end (MODE may have changed it)
+  int walks = 0;          // times the schedule was started (1 without buttons)
   WalkStats stats;
 };
 
@@ -107,6 +113,8 @@ class WalkLoop {
     double zmp_err_sq = 0, u_s_sq = 0;
     long zmp_samples = 0, fsr_samples = 0, u_s_samples = 0;
     int last_step_index = 0;
+    std::optional<io::Indicators> shown;  // the LEDs last written
+    int walks = 0;
   };
 
   bool stop_requested() const { return run_.stop && run_.stop->load(); }
@@ -125,12 +133,16 @@ class WalkLoop {
   // Measured ZMP (walk frame) for the summary and the log: FSR feet when they answer, else cart-table.
   Eigen::Vector2d measured_zmp(const TickOutput& out);
   void fill_row(double t, double t_run, const WalkCommand& command, const BalanceTerms& balance,
-                const TickOutput& out, const Eigen::Vector2d& zmp_meas, const std::array<double, io::kJoints>& pose);
+                const TickOutput& out, const Eigen::Vector2d& zmp_meas, const std::array<double, io::kJoints>& pose,
+                const OperatorPanel& panel);
+  // Shows the panel's state on the robot's LEDs when it changed (a failed write is retried next period).
+  void show(const OperatorPanel& panel);
   void write_pending_row();
   WalkResult lost(const std::string& what);
   WalkResult finish();
 
   WalkConfig config_;
+  BalanceMode mode_;  // the balance mode in use (config_.balance_mode, then MODE presses)
   ComplianceParams compliance_;
   WalkingPatternGenerator generator_;
   FuzzySupervisor supervisor_;

@@ -56,6 +56,11 @@ class FakeRobot final : public io::Robot {
     ++releases;
     return {};
   }
+  io::HwResult set_indicators(const io::Indicators& leds) override {
+    indicators.push_back(leds);
+    return {};
+  }
+  std::vector<io::Indicators> indicators;  // every LED write, in order
   darwin::hil::BusStats bus_stats() const override { return stats_; }
 
  private:
@@ -77,10 +82,11 @@ struct Fixture {
     const double T = config.generator.preview.model.period;
     startup_ticks = static_cast<int>(std::ceil(config.startup_move_time / T) + std::ceil(config.startup_settle_time / T));
   }
-  WalkResult walk(const std::vector<WalkSegment>& schedule) {
+  WalkResult walk(const std::vector<WalkSegment>& schedule, bool buttons = false) {
     WalkLoopOptions options;
     options.clock = ClockMode::Lockstep;
     options.stop = &stop;
+    options.buttons = buttons;
     return loop->run(robot, schedule, options);
   }
   // The standing pose: what the start-up settles on.
@@ -252,6 +258,75 @@ TEST(WalkLoop, LogHasOneRowPerWalkingTickAndTheStateEstimateInEveryMode) {
   EXPECT_GT(rows.back()[column("com_est_x")], 0.1);
   EXPECT_LT(worst, 0.03);
   std::filesystem::remove_all(dir);
+}
+
+TEST(WalkLoop, WithButtonsItStandsUntilStartWalksUntilStartAndEndsOnlyOnAStopRequest) {
+  Fixture f;
+  const int s = f.startup_ticks;
+  // MODE at +20 (gyro -> fuzzy), START at +50 (walk), START at +350 (stop), stop request at +600.
+  f.robot.script = [&](int n, io::RobotState& state) {
+    state.cm730_valid = true;
+    state.buttons = 0;
+    if (n >= s + 20 && n < s + 25) state.buttons = 0x01;
+    if ((n >= s + 50 && n < s + 55) || (n >= s + 350 && n < s + 355)) state.buttons = 0x02;
+    if (n == s + 600) f.stop = true;
+    return io::HwResult{};
+  };
+  const auto r = f.walk({forward(0.1, 600)}, /*buttons=*/true);
+  EXPECT_EQ(r.exit_code, kExitOk);
+  EXPECT_EQ(r.reason, "interrupted");
+  EXPECT_EQ(r.walks, 1);
+  EXPECT_EQ(r.balance_mode, BalanceMode::Fuzzy);
+  EXPECT_EQ(moving_periods(f, s, 0.02) - moving_periods(f, s + 51, 0.02), 0) << "moved before START";
+  EXPECT_GT(moving_periods(f, s + 51), 100) << "START walks";
+  // After the second START it finished the step and stood, well before the stop request.
+  EXPECT_EQ(moving_periods(f, s + 350 + static_cast<int>(f.config.stop_timeout / 0.01)), 0);
+  EXPECT_EQ(f.robot.sent.size(), static_cast<std::size_t>(s + 601)) << "a stop request while standing ends the run at once";
+  // The LEDs: ready (gyro), ready (fuzzy), walking, stopping, ready; then, at the end, ready.
+  using darwin::protocols::cm730::make_color;
+  std::vector<std::uint16_t> heads, eyes;
+  for (const auto& i : f.robot.indicators) heads.push_back(i.head), eyes.push_back(i.eye);
+  const auto green = make_color(0, 255, 0), blue = make_color(0, 0, 255), cyan = make_color(0, 255, 255);
+  EXPECT_EQ(heads, (std::vector<std::uint16_t>{green, green, blue, cyan, green, green}));
+  EXPECT_EQ(eyes.front(), make_color(0, 255, 0));
+  EXPECT_EQ(eyes.back(), make_color(255, 0, 255));
+}
+
+TEST(WalkLoop, ModeButtonChangesWhatTheLoopCommands) {
+  // A rolling, pitching trunk while standing: the gyro mode's IMU feedback moves the legs; after MODE
+  // (gyro -> preview: no IMU feedback, no u_s) they stay in the standing pose.
+  auto run = [](bool press_mode) {
+    Fixture f;
+    f.config.buttons.modes = {BalanceMode::Gyro, BalanceMode::Preview};
+    std::string error;
+    f.loop = WalkLoop::create(f.config, error);
+    const int s = f.startup_ticks;
+    f.robot.script = [&, s](int n, io::RobotState& state) {
+      state.cm730_valid = true;
+      state.buttons = (press_mode && n >= s + 5 && n < s + 8) ? 0x01 : 0;
+      if (n >= s + 10) state.angular_rate_rad_s = {0.3, 0.3, 0};  // rolling and pitching
+      if (n == s + 60) f.stop = true;
+      return io::HwResult{};
+    };
+    const auto r = f.walk({forward(0.1, 60)}, true);
+    EXPECT_EQ(r.exit_code, kExitOk);
+    return max_leg_difference(f.robot.sent.back(), f.standing());
+  };
+  const double gyro = run(false), preview = run(true);
+  EXPECT_GT(gyro, 0.01) << "gyro mode feeds the rate back into the legs";
+  EXPECT_LT(preview, 1e-6) << "after MODE (preview) it does not";
+}
+
+TEST(WalkLoop, FallShowsTheFaultOnTheHeadLed) {
+  Fixture f;
+  f.robot.script = [&](int n, io::RobotState& state) {
+    if (n >= f.startup_ticks + 100) state.specific_force_mps2 = {9.81, 0, 0};  // lying on its front
+    return io::HwResult{};
+  };
+  const auto r = f.walk({forward(0.1, 60)});
+  EXPECT_EQ(r.exit_code, kExitFell);
+  ASSERT_FALSE(f.robot.indicators.empty());
+  EXPECT_EQ(f.robot.indicators.back().head, darwin::protocols::cm730::make_color(255, 0, 0));
 }
 
 TEST(WalkSchedule, ParsesCommandsAndPicksTheSegmentOfATime) {

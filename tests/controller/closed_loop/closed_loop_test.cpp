@@ -549,3 +549,51 @@ TEST(DarwinWalkRefuses, SentMotionDetectorCanSeeMotion) {
   EXPECT_EQ(r.exit_code, 0) << r.stderr_text;
   EXPECT_TRUE(sent_motion(r.sim_log));
 }
+
+// ---- start-up checks (issue 11 item 2): before anything moves ------------------------------------
+
+TEST(DarwinWalkRefuses, ServoReportingAnAlarm) {
+  // Servo 9's status packets carry the overload bit from the start (darwin-sim fault injection).
+  const auto r = refuse({"--walk", "0.1,0,0@2"}, {"--servo-error", "9:overload@0"});
+  EXPECT_EQ(r.exit_code, 4);
+  EXPECT_TRUE(one_line(r.stderr_text)) << r.stderr_text;
+  EXPECT_NE(r.stderr_text.find("servo 9 (R_HIP_ROLL) reports overload"), std::string::npos) << r.stderr_text;
+  EXPECT_FALSE(sent_motion(r.sim_log)) << r.sim_log;
+}
+
+TEST(DarwinWalkRefuses, SupplyVoltageBelowTheLimit) {
+  // darwin-sim supplies 12.0 V; a limit above it must stop the walk before it starts.
+  const auto dir = darwin::sim::apptest::make_temp_dir();
+  const auto r = refuse({"--config", write_file(dir, "v.yaml", "startup: {min_voltage_v: 12.5}\n"), "--walk", "0.1,0,0@2"});
+  EXPECT_EQ(r.exit_code, 4);
+  EXPECT_TRUE(one_line(r.stderr_text)) << r.stderr_text;
+  EXPECT_NE(r.stderr_text.find("supply voltage 12.0 V is below 12.5 V"), std::string::npos) << r.stderr_text;
+  EXPECT_FALSE(sent_motion(r.sim_log)) << r.sim_log;
+  // The head LED was turned red (0x001F: WRITE word 200/26 = 1F 00) after the orange of "checking".
+  EXPECT_NE(r.sim_log.find("FF FF C8 05 03 1A 1F 00"), std::string::npos) << r.sim_log;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(DarwinWalkRefuses, ServoFirmwareOrModelOtherThanConfigured) {
+  // darwin-sim's MX-28s are model 29 with firmware 0x1E (30).
+  const auto dir = darwin::sim::apptest::make_temp_dir();
+  auto r = refuse({"--config", write_file(dir, "fw.yaml", "startup: {min_servo_firmware: 31}\n"), "--walk", "0.1,0,0@2"});
+  EXPECT_EQ(r.exit_code, 4);
+  EXPECT_TRUE(one_line(r.stderr_text)) << r.stderr_text;
+  EXPECT_NE(r.stderr_text.find("servo 1 (R_SHOULDER_PITCH) has firmware 30, below 31"), std::string::npos) << r.stderr_text;
+  EXPECT_NE(r.stderr_text.find("servo 20 "), std::string::npos) << "every servo is named: " << r.stderr_text;
+  EXPECT_FALSE(sent_motion(r.sim_log)) << r.sim_log;
+  r = refuse({"--config", write_file(dir, "model.yaml", "startup: {servo_model: 310}\n"), "--walk", "0.1,0,0@2"});
+  EXPECT_EQ(r.exit_code, 4);
+  EXPECT_NE(r.stderr_text.find("is model 29 (MX-28), expected 310"), std::string::npos) << r.stderr_text;
+  EXPECT_FALSE(sent_motion(r.sim_log)) << r.sim_log;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(DarwinWalkRefuses, ButtonsWithoutAWalkToStart) {
+  const auto r = refuse({"--buttons"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(one_line(r.stderr_text)) << r.stderr_text;
+  EXPECT_NE(r.stderr_text.find("--buttons needs --walk"), std::string::npos) << r.stderr_text;
+  EXPECT_FALSE(sent_motion(r.sim_log)) << r.sim_log;
+}

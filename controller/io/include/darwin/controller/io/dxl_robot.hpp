@@ -4,10 +4,14 @@
 // connect() once, then write() + read() every control period. SI units and servo angles in radians
 // here; counts exist only inside this file's implementation and protocols/.
 //
-// connect() follows the framework's start-up (dynamixel-cm730-mx28.md §6.1): DXL power on (WRITE
-// 200/24 = 1), head LED, settle, then READ the present position of every servo 1..20. Any servo that
-// does not answer is an error: nothing that moves is sent. It also reads each servo's CW/CCW angle
-// limits (what the firmware enforces) so goals are clamped to them, and detects the FSR feet.
+// connect() follows the framework's start-up (docs/dynamixel-cm730-mx28.md §6.1): DXL power on (WRITE
+// 200/24 = 1), head LED orange ("checking"), settle, then READ the present position of every servo
+// 1..20. Any servo that does not answer is an error: nothing that moves is sent. Before any motion it
+// checks (StartupChecks): the CM730's model number, every servo's model number and firmware version,
+// no alarm bit (input voltage, overheating, overload) in any reply, and the supply voltage. A failed
+// check turns the head LED red and returns FailedCheck naming every problem. It also reads each
+// servo's CW/CCW angle limits (what the firmware enforces) so goals are clamped to them, and detects
+// the FSR feet.
 //
 // Per period: one SYNC_WRITE (D, I, P, reserved, goal L/H from address 26 for all 20 servos) and one
 // BULK_READ (CM730 24..53, each servo 36..41, FSR 26..35 when present).
@@ -15,13 +19,37 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <string>
 
 #include "darwin/controller/io/robot.hpp"
 #include "darwin/hil/bus_master.hpp"
+#include "darwin/protocols/control_table.hpp"
 #include "darwin/protocols/darwin_ids.hpp"
 #include "darwin/protocols/units.hpp"
 
 namespace darwin::controller::io {
+
+// What connect() checks before anything moves. The defaults are the DARwIn-OP's parts
+// (docs/dynamixel-cm730-mx28.md): CM730 model 0x7300; MX-28 model 29 with firmware >= 27 (0x1B; the
+// ROBOTIS framework refuses its 4096-step motion files on older versions); the MX-28's supply range
+// starts at 10 V (ROBOTIS MX-28 e-manual, "Operating voltage 10 ~ 14.8 V").
+struct StartupChecks {
+  bool enabled = true;
+  std::uint16_t cm730_model = protocols::cm730::kModelNumber;
+  std::uint16_t servo_model = protocols::mx28::kModelNumber;
+  std::uint8_t min_servo_firmware = 27;
+  double min_voltage_v = 10.0;
+};
+
+// What connect() found (for the start-up line and the log).
+struct StartupReport {
+  std::uint16_t cm730_model = 0;
+  std::uint8_t cm730_firmware = 0;
+  std::uint8_t min_servo_firmware = 255, max_servo_firmware = 0;  // over the servos that answered
+  double voltage_v = 0;
+  int servos = 0;
+  bool fsr_left = false, fsr_right = false;
+};
 
 struct DxlRobotConfig {
   protocols::ImuConvention imu;
@@ -29,6 +57,7 @@ struct DxlRobotConfig {
   bool detect_fsr = true;
   // Servos the robot must have; all of 1..20 by default.
   std::uint8_t first_servo = protocols::kFirstServoId, last_servo = protocols::kLastServoId;
+  StartupChecks checks;
 };
 
 class DxlRobot final : public Robot {
@@ -44,6 +73,7 @@ class DxlRobot final : public Robot {
   double min_position_rad(int index) const { return min_rad_[index]; }
   double max_position_rad(int index) const { return max_rad_[index]; }
   bool has_fsr() const { return fsr_present_[0] || fsr_present_[1]; }
+  const StartupReport& startup_report() const { return report_; }
 
   // Goals are clamped to the servo's limits; `clamped` (if given) counts joints that were.
   HwResult write(const JointTargets& targets, int* clamped = nullptr);
@@ -56,6 +86,8 @@ class DxlRobot final : public Robot {
                     const std::function<void()>& while_waiting = {}) override;
   // Torque off on every servo (broadcast WRITE TORQUE_ENABLE = 0): the robot goes limp.
   HwResult release() override;
+  // One WRITE to the CM730 of LED_PANNEL, LED_HEAD and LED_EYE (addresses 25..29).
+  HwResult set_indicators(const Indicators& indicators) override;
 
   hil::BusMaster& bus() { return bus_; }
   hil::BusStats bus_stats() const override { return bus_.bus_stats(); }
@@ -63,9 +95,12 @@ class DxlRobot final : public Robot {
  private:
   int encode_goals(const JointTargets& targets);  // fills sync_data_; returns the number clamped
   void decode(RobotState& state);                 // from bulk_
+  // The checks of StartupChecks that need the CM730 (after the servos were read); "" when all pass.
+  std::string check_cm730();
   hil::BusMaster& bus_;
   DxlRobotConfig config_;
   bool connected_ = false;
+  StartupReport report_;
   std::array<double, kJoints> initial_{};
   std::array<double, kJoints> min_rad_{}, max_rad_{};
   std::array<std::uint16_t, kJoints> min_count_{}, max_count_{};

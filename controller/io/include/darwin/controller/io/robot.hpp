@@ -1,6 +1,6 @@
 #pragma once
 // Robot: what a control loop needs of the robot, once connected, every period: one exchange (goals
-// out, sensors in), the pose it started from, a way to go limp, and the bus counters. DxlRobot is the
+// out, sensors in), the pose it started from, a way to go limp, its LEDs, and the bus counters. DxlRobot is the
 // real one (over a Dynamixel bus); tests put a fake behind the same interface. SI units and servo
 // angles in radians, index = servo ID - 1.
 #include <array>
@@ -31,6 +31,14 @@ struct FootReading {
   std::uint8_t cop_x = 255, cop_y = 255;  // 255 = no load
 };
 
+// The CM730's LEDs: the back panel's three (bits 0..2) and the head and eye RGB LEDs, 15-bit colours
+// (protocols::cm730::make_color). Written with set_indicators(); read back in every exchange.
+struct Indicators {
+  std::uint8_t panel = 0;
+  std::uint16_t head = 0, eye = 0;
+  bool operator==(const Indicators&) const = default;
+};
+
 struct RobotState {
   std::array<double, kJoints> position_rad{};
   std::array<double, kJoints> velocity_rad_s{};
@@ -39,7 +47,9 @@ struct RobotState {
   bool imu_valid = false;
   protocols::BodyVector specific_force_mps2;  // body frame x fwd, y left, z up
   protocols::BodyVector angular_rate_rad_s;
-  std::uint8_t buttons = 0;
+  std::uint8_t buttons = 0;           // CM730 BUTTON as read (bit values: see the walk config's buttons.*)
+  Indicators indicators;              // the CM730's LED registers as read back this period
+  bool cm730_valid = false;           // the CM730 answered this period (buttons, indicators, voltage)
   double voltage_v = 0.0;
   FootReading right_foot, left_foot;
   int devices_answered = 0, devices_expected = 0;
@@ -49,6 +59,7 @@ enum class HwStatus : std::uint8_t {
   Ok,
   NoCm730,        // CM730 did not answer the power-on write
   MissingServos,  // at least one servo of 1..20 did not answer
+  FailedCheck,    // everything answered, but a start-up check failed (model, firmware, voltage, alarm)
   BusError,       // a per-period transaction failed (see message); the next period may succeed
   LinkLost,       // the port itself failed (device unplugged, pty closed): nothing more will get through
   NotConnected,
@@ -73,6 +84,8 @@ class Robot {
                             const std::function<void()>& while_waiting) = 0;
   // Torque off on every servo: the robot goes limp.
   virtual HwResult release() = 0;
+  // Sets the CM730's LEDs (one write; the next exchange reads them back into RobotState::indicators).
+  virtual HwResult set_indicators(const Indicators& indicators) = 0;
   // Transactions, retries, ... since the bus was opened.
   virtual hil::BusStats bus_stats() const = 0;
 };
