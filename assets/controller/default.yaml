@@ -139,7 +139,12 @@ safety:
   fall_tilt_deg: 40.107   # 0.7 rad
   stop_timeout: 5.0     # finishing the step and standing may take this long (s)
   tilt_filter_time_constant: 0.5
-  max_consecutive_bus_failures: 20
+  # Fault policy (controller/app/README.md): this many periods in a row without any reply, or
+  # without the CM730, stop the walk (finish the step open loop, stand) and end it with exit 6.
+  max_consecutive_bus_failures: 10
+  alarm_torque_limit: 0.5   # an overloaded / overheated servo (firmware cut its torque) gets this back
+  alarm_gain_scale: 0.5     # and its P gain times this, while the robot finishes the step and stands
+  max_goal_rate: 20.0       # rad/s: no goal moves faster (walking needs up to ~9 rad/s at the hip roll)
 
 # FSR feet (IDs 111/112, optional): when both boards answer, zmp_meas is their centre of pressure.
 # Cell positions of FSR1..FSR4 in each sole frame (origin under the ankle axis, x forward, y left).

@@ -46,11 +46,12 @@ void print_startup(const io::StartupReport& r, bool checked) {
 void print_summary(const WalkResult& r) {
   const WalkStats& s = r.stats;
   std::printf("darwin-walk: %s after %.2f s; %ld steps; ZMP tracking RMS (%s estimate vs reference) %.1f mm; "
-              "bus: %llu transactions, %llu retries; %d realtime overruns; %d goals clamped to servo limits; "
+              "bus: %llu transactions, %llu retries, %ld periods with a device missing; %d realtime overruns; "
+              "%d goals clamped to servo limits, %d rate-limited; "
               "balance %s, u_s RMS %.3f m/s^3\n",
               r.reason.c_str(), s.walked_s, s.steps, s.zmp_from_fsr ? "FSR" : "IMU", 1000.0 * s.zmp_rms_m,
               static_cast<unsigned long long>(s.bus.transactions), static_cast<unsigned long long>(s.bus.retries),
-              s.overruns, s.clamped_goals, to_string(r.balance_mode), s.u_s_rms);
+              s.faults.stale_periods, s.overruns, s.clamped_goals, s.rate_limited_goals, to_string(r.balance_mode), s.u_s_rms);
 }
 
 // The paper's Fig. 5 data: F (integral gain Gi), G (state gain Gx), the parameters, then Gp(l).
@@ -88,7 +89,7 @@ int main(int argc, char** argv) {
   bool print_gains = false, buttons = false;
   std::string print_csv;
   std::string balance_arg;
-  double timeout_margin_ms = 5.0;
+  double timeout_margin_ms = 5.0, chain_gap_ms = 3.0;
   cli.add_option("--port", port, "serial port or pseudo-tty of the CM730 (or darwin-sim)");
   cli.add_option("--baud", baud, "line rate in bit/s")->check(CLI::Range(9600u, 4'500'000u));
   cli.add_option("--config", config_path, "YAML configuration (see assets/controller/default.yaml)")->check(CLI::ExistingFile);
@@ -101,6 +102,10 @@ int main(int argc, char** argv) {
                  "fixed part of every reply deadline (default 5 ms: USB round trip with a 1 ms FTDI latency timer; "
                  "see hil/README.md). Raise it for a 16 ms latency timer or a loaded machine")
       ->check(CLI::Range(0.1, 1000.0));
+  cli.add_option("--chain-gap-ms", chain_gap_ms,
+                 "a BULK_READ gives up on the remaining replies after this long without a byte (default 3 ms; "
+                 "on the CM730 one silent device silences the rest). Raise it with a 16 ms FTDI latency timer; 0 = off")
+      ->check(CLI::Range(0.0, 1000.0));
   cli.add_option("--balance", balance_arg,
                  "balance loop: preview (preview control alone), gyro (plus IMU joint feedback; default), "
                  "fuzzy (supervisory fuzzy u_s on the state estimate), lqr (its crisp LQR gain); overrides balance.mode")
@@ -164,6 +169,7 @@ int main(int argc, char** argv) {
   if (!opened.link) return fail(kExitPort, opened.status.message);
   hil::BusMasterConfig bus_config;
   bus_config.timing.margin = std::chrono::microseconds(static_cast<std::int64_t>(timeout_margin_ms * 1000));
+  bus_config.timing.chain_gap = std::chrono::microseconds(static_cast<std::int64_t>(chain_gap_ms * 1000));
   hil::BusMaster bus(*opened.link, bus_config);
   io::DxlRobotConfig robot_config;
   robot_config.imu = cfg.imu;
@@ -182,5 +188,7 @@ int main(int argc, char** argv) {
   if (!result.log_error.empty()) std::fprintf(stderr, "darwin-walk: %s; stopping the walk\n", result.log_error.c_str());
   if (!result.completed) return fail(result.exit_code, result.reason);
   print_summary(result);
+  // A walk that ended standing or released for a fault also says so in one line on stderr.
+  if (result.exit_code != kExitOk && result.log_error.empty()) std::fprintf(stderr, "darwin-walk: %s\n", result.reason.c_str());
   return result.exit_code;
 }

@@ -336,8 +336,11 @@ std::string load_walk_config(const std::string& path, WalkConfig& c) {
                         {"max_consecutive_bus_failures", [&](const YAML::Node& v, const std::string& kk) {
                            const double x = number(v, kk);
                            if (x < 1 || x != std::floor(x)) throw ConfigError{kk + ": a whole number >= 1" + where(v)};
-                           c.max_consecutive_bus_failures = static_cast<int>(x);
-                         }}});
+                           c.faults.bus_failures = static_cast<int>(x);
+                         }},
+                        {"alarm_torque_limit", num(c.faults.alarm_torque_limit)},
+                        {"alarm_gain_scale", num(c.faults.alarm_gain_scale)},
+                        {"max_goal_rate", num(c.max_goal_rate)}});
        }},
     });
     c.fuzzy.model = g.preview.model;
@@ -371,6 +374,8 @@ std::string validate(const WalkConfig& c) {
     return "startup.min_voltage_v must be in [0, 25) V";
   if (c.buttons.mode_bit == c.buttons.start_bit) return "buttons.mode_bit and buttons.start_bit must differ";
   if (c.buttons.modes.empty()) return "buttons.modes must not be empty";
+  if (auto e = validate(c.faults); !e.empty()) return e;
+  if (!(c.max_goal_rate > 0)) return "safety.max_goal_rate must be positive (rad/s)";
   return {};
 }
 

@@ -12,6 +12,7 @@
 #include "darwin/controller/io/dxl_robot.hpp"
 #include "darwin/controller/servo_lag.hpp"
 #include "darwin/controller/swing_feedback.hpp"
+#include "fault_policy.hpp"
 #include "fsr_zmp.hpp"
 #include "darwin/controller/walking_pattern_generator.hpp"
 
@@ -68,7 +69,8 @@ struct WalkConfig {
   double stop_timeout = 5.0;        // s, how long finishing the step and standing may take
   double fall_tilt_rad = 0.7;       // trunk tilt (from the IMU estimate) treated as a fall
   double tilt_filter_time_constant = 0.5;  // s, complementary filter accel/gyro
-  int max_consecutive_bus_failures = 20;
+  FaultParams faults;               // safety.max_consecutive_bus_failures, alarm_* (fault_policy.hpp)
+  double max_goal_rate = 20.0;      // rad/s, safety.max_goal_rate: no goal moves faster
   io::StartupChecks startup_checks;  // startup.*: what connect() checks before anything moves
   ButtonParams buttons;
 

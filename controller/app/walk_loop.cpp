@@ -1,5 +1,6 @@
 #include "walk_loop.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <utility>
@@ -95,6 +96,7 @@ WalkLoop::WalkLoop(const WalkConfig& cfg, WalkingPatternGenerator generator, Fuz
       estimator_(std::move(estimator)),
       lag_(cfg.servo_lag_params()),
       swing_feedback_(cfg.swing_feedback, cfg.generator.leg, cfg.generator.limits),
+      faults_(cfg.faults),
       standing_(standing) {
   stand_pose_ = full_pose(config_, compliance_, standing_);
   row_.reserve(log_columns().size());
@@ -131,19 +133,28 @@ bool WalkLoop::open_log(const std::string& path, std::string& error) { return lo
 
 bool WalkLoop::exchange(const std::array<double, io::kJoints>& pose) {
   Run& r = run_;
-  int clamped = 0;
-  const auto result = r.robot->exchange(make_targets(config_, pose), r.state, &clamped, while_waiting_);
-  r.stats.clamped_goals += clamped;
-  if (!result.ok()) {
-    r.bus_error = result.message;
-    if (result.status == io::HwStatus::LinkLost) {
-      r.bus_failures = 1;  // the port is gone: waiting for more periods cannot help
-      return false;
+  // Rate limit: no goal moves further than safety.max_goal_rate allows in one period from the last
+  // one sent (a guard against a wild jump, well above what walking asks: ~9 rad/s at the hip roll).
+  std::array<double, io::kJoints> goals = pose;
+  if (r.sent_any) {
+    const double step = config_.max_goal_rate * generator_.period();
+    for (int i = 0; i < io::kJoints; ++i) {
+      const double limited = std::clamp(goals[i], r.last_goals[i] - step, r.last_goals[i] + step);
+      if (limited != goals[i]) ++r.stats.rate_limited_goals, goals[i] = limited;
     }
-    if (++r.bus_failures >= config_.max_consecutive_bus_failures) return false;
-  } else {
-    r.bus_failures = 0;
   }
+  io::JointTargets targets = make_targets(config_, goals);
+  for (int i = 0; i < io::kJoints; ++i)
+    if (const double g = faults_.gain_scale(i); g != 1.0)
+      targets.p_gain[i] = static_cast<std::uint8_t>(std::max(1.0, std::round(targets.p_gain[i] * g)));
+  int clamped = 0;
+  const auto result = r.robot->exchange(targets, r.state, &clamped, while_waiting_);
+  r.last_goals = goals, r.sent_any = true;
+  r.stats.clamped_goals += clamped;
+  const FaultVerdict& v = faults_.update(result, r.state);
+  if (v.stop_now) return false;
+  if (v.recover_servo >= 0) r.robot->set_torque_limit(v.recover_servo, config_.faults.alarm_torque_limit);
+  if (v.stop_walking && r.exit_code == kExitOk) r.exit_code = v.exit_code, r.exit_reason = v.reason;
   if (r.state.imu_valid) {
     const auto &f = r.state.specific_force_mps2, &w = r.state.angular_rate_rad_s;
     trunk_.update({f.x, f.y, f.z}, {w.x, w.y, w.z});
@@ -208,11 +219,14 @@ std::array<double, io::kJoints> WalkLoop::pose_for(const TickOutput& out) const 
 
 void WalkLoop::correct_legs(const TickOutput& out, std::array<double, io::kJoints>& pose) {
   const LegOffsets lead = lag_.update(out, generator_.period());
-  // Encoders only when every leg servo answered the last read; else the plan (no correction).
+  // Encoders when every leg servo gave a good reading within the last few periods (the fault policy
+  // holds the last good one); else the plan (no correction). Not "this period only": on a chained
+  // bus one lost reply silences the rest of the chain, and a correction that comes and goes with
+  // it makes the goals chatter.
   const io::RobotState& state = run_.state;
   LegAngles left = out.left_leg, right = out.right_leg;
   bool read = true;
-  for (int i = 6; i < 18; ++i) read = read && state.joint_valid[i];
+  for (int i = 6; i < 18; ++i) read = read && faults_.joint_fresh(i);
   if (read)
     for (int j = 0; j < kLegJointCount; ++j) {
       const auto joint = static_cast<LegJoint>(j);
@@ -286,13 +300,14 @@ void WalkLoop::write_pending_row() {
 
 WalkResult WalkLoop::lost(const std::string& what) {
   WalkResult r;
-  r.exit_code = kExitBus;
+  r.exit_code = faults_.verdict().stop_now ? faults_.verdict().exit_code : kExitBus;
   r.reason = what;
   r.completed = false;
   r.log_error = run_.log_error;
   r.balance_mode = mode_;
   r.walks = run_.walks;
   r.stats = run_.stats;
+  r.stats.faults = faults_.counts();
   r.stats.bus = run_.robot->bus_stats();
   return r;
 }
@@ -306,6 +321,7 @@ WalkResult WalkLoop::finish() {
   out.balance_mode = mode_;
   out.walks = r.walks;
   out.stats = r.stats;
+  out.stats.faults = faults_.counts();
   out.stats.zmp_from_fsr = r.fsr_samples > r.zmp_samples / 2;
   out.stats.zmp_rms_m = r.zmp_samples ? std::sqrt(r.zmp_err_sq / static_cast<double>(r.zmp_samples)) : 0.0;
   out.stats.u_s_rms = r.u_s_samples ? std::sqrt(r.u_s_sq / static_cast<double>(r.u_s_samples)) : 0.0;
@@ -320,6 +336,7 @@ WalkResult WalkLoop::run(io::Robot& robot, std::span<const WalkSegment> schedule
   run_.stop = options.stop;
   run_.clock.emplace(options.clock, T);
   run_.exit_reason = "schedule done";
+  faults_ = FaultPolicy(config_.faults);
   trunk_.reset();
   estimator_.reset();
   lag_.reset();
@@ -329,7 +346,12 @@ WalkResult WalkLoop::run(io::Robot& robot, std::span<const WalkSegment> schedule
 
   const int move_ticks = static_cast<int>(std::ceil(config_.startup_move_time / T));
   const int settle_ticks = static_cast<int>(std::ceil(config_.startup_settle_time / T));
-  if (!start_up(move_ticks, settle_ticks)) return lost("lost the robot during start-up: " + run_.bus_error);
+  if (!start_up(move_ticks, settle_ticks)) {
+    const std::string& why = faults_.verdict().reason;
+    const std::string prefix = "lost the robot: ";
+    return lost(why.rfind(prefix, 0) == 0 ? "lost the robot during start-up: " + why.substr(prefix.size())
+                                          : why + " (during start-up)");
+  }
 
   // Walk the schedule, then finish the step and stand (operator_panel.hpp: with buttons, START
   // walks it, START stops it, MODE picks the balance mode, only a stop request ends the run).
@@ -361,8 +383,7 @@ WalkResult WalkLoop::run(io::Robot& robot, std::span<const WalkSegment> schedule
     auto pose = pose_for(out);
     correct_legs(out, pose);
     if (!exchange(pose))
-      return lost("lost the robot: " + run_.bus_error +
-                  (run_.bus_failures > 1 ? " (" + std::to_string(run_.bus_failures) + " periods in a row)" : ""));
+      return lost(faults_.verdict().reason);
 
     const Eigen::Vector2d zmp_meas = measured_zmp(out);
     if (out.phase != GaitPhase::Standing) {

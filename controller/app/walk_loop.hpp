@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "csv_log.hpp"
+#include "fault_policy.hpp"
 #include "operator_panel.hpp"
 #include "darwin/controller/fuzzy_supervisor.hpp"
 #include "darwin/controller/io/robot.hpp"
@@ -52,11 +53,13 @@ struct WalkStats {
   double u_s_rms = 0;         // |u_s| over the walking periods (m/s^3)
   int overruns = 0;           // realtime periods missed
   int clamped_goals = 0;      // goals clamped to the servo limits, summed over the periods
+  int rate_limited_goals = 0; // goals held back by safety.max_goal_rate, summed over the periods
+  FaultCounts faults;         // stale and failed periods (fault_policy.hpp)
   hil::BusStats bus;          // at the end of the run
 };
 
 struct WalkResult {
-  int exit_code = kExitOk;  // kExitOk, kExitUsage (log write), kExitRobot, kExitFell or kExitBus
+  int exit_code = kExitOk;  // kExitOk, kExitUsage (log write), kExitRobot (incl. servo alarm, DXL power), kExitFell or kExitBus
   // How it ended: "schedule done", "interrupted", "fall detected (...)", "pattern generator: ...", ...;
   // when !completed, the whole error line ("lost the robot: ...").
   std::string reason;
@@ -103,8 +106,8 @@ class WalkLoop {
     const std::atomic<bool>* stop = nullptr;
     std::optional<TickClock> clock;
     io::RobotState state;
-    int bus_failures = 0;
-    std::string bus_error;
+    std::array<double, io::kJoints> last_goals{};  // the goals last sent (for the rate limit)
+    bool sent_any = false;
     int exit_code = kExitOk;
     std::string exit_reason;
     std::string log_error;
@@ -118,8 +121,10 @@ class WalkLoop {
   };
 
   bool stop_requested() const { return run_.stop && run_.stop->load(); }
-  // One period on the bus: the pose out, the sensors in, the trunk filter updated, the clock waited
-  // for. false when the bus is lost (the port, or too many failed periods in a row).
+  // One period on the bus: the pose out (rate-limited, alarmed servos' gains scaled), the sensors in,
+  // the fault policy told, the trunk filter updated, the clock waited for. false when the run must
+  // end at once (faults_.verdict(): link lost, DXL power lost); other faults set the exit code and
+  // reason, which stops the walk (finish the step, stand).
   bool exchange(const std::array<double, io::kJoints>& pose);
   // Glide to the standing pose and settle (framework start-up §6.1). false when the bus is lost.
   bool start_up(int move_ticks, int settle_ticks);
@@ -150,6 +155,7 @@ class WalkLoop {
   StateEstimator estimator_;
   ServoLagCompensator lag_;
   SwingFootFeedback swing_feedback_;
+  FaultPolicy faults_;
   TickOutput standing_;
   std::array<double, io::kJoints> stand_pose_{};
   CsvLog log_;

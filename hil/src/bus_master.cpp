@@ -484,6 +484,7 @@ void BusMaster::run_bulk(BulkRead& plan, TxResult& result, Clock::time_point dea
   DropTally drops;
   std::uint64_t rx = 0;
   bool link_ok = true;
+  Clock::time_point last_rx{};
   while (outstanding > 0) {
     const proto::ParseEvent ev = parser_.next();
     if (ev.kind == proto::ParseEvent::Kind::Frame) {
@@ -505,7 +506,11 @@ void BusMaster::run_bulk(BulkRead& plan, TxResult& result, Clock::time_point dea
       drops.note(ev.reason, ev.dropped_bytes);
       continue;
     }
-    const Receive got = receive_more(deadline, result, rx);
+    // After the first bytes, a quiet bus for chain_gap means the chain broke: stop waiting.
+    const bool gap_on = rx > 0 && config_.timing.chain_gap.count() > 0;
+    const Clock::time_point wait_until = gap_on ? std::min(deadline, last_rx + config_.timing.chain_gap) : deadline;
+    const Receive got = receive_more(wait_until, result, rx);
+    if (got == Receive::Bytes) last_rx = Clock::now();
     if (got == Receive::Deadline) break;
     if (got == Receive::LinkFailed) {
       link_ok = false;

@@ -1,6 +1,7 @@
 #include "darwin/controller/io/dxl_robot.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <thread>
@@ -227,6 +228,7 @@ void DxlRobot::decode(RobotState& state) {
   if (state.imu_valid)
     p::cm730_counts_to_body(counts, state.specific_force_mps2, state.angular_rate_rad_s, config_.imu);
   state.cm730_valid = bulk_.byte(p::cm730::kId, p::cm730::kButton, state.buttons);
+  if (std::uint8_t power = 1; bulk_.byte(p::cm730::kId, p::cm730::kDxlPower, power)) state.dxl_power = power != 0;
   {
     std::uint16_t head = 0, eye = 0;
     std::uint8_t panel = 0;
@@ -242,6 +244,8 @@ void DxlRobot::decode(RobotState& state) {
     const bool ok = bulk_.word(id, p::mx28::kPresentPosition, position) && bulk_.word(id, p::mx28::kPresentSpeed, speed) &&
                     bulk_.word(id, p::mx28::kPresentLoad, load);
     state.joint_valid[id - 1] = ok;
+    const int entry = bulk_.index_of(id);
+    state.servo_error[id - 1] = ok && entry >= 0 ? bulk_.entry(static_cast<std::size_t>(entry)).error : 0;
     if (!ok) continue;
     state.position_rad[id - 1] = p::servo_counts_to_radians(position);
     state.velocity_rad_s[id - 1] = p::present_speed_to_rad_per_s(speed);
@@ -271,6 +275,13 @@ HwResult DxlRobot::set_indicators(const Indicators& indicators) {
   p::write_word(&data[3], indicators.eye);
   const auto r = bus_.write(p::cm730::kId, p::cm730::kLedPanel, data);
   if (!r.ok()) return {failure_status(r), "LED write failed: " + r.message()};
+  return {};
+}
+
+HwResult DxlRobot::set_torque_limit(int index, double fraction) {
+  const auto limit = static_cast<std::uint16_t>(std::lround(std::clamp(fraction, 0.0, 1.0) * 1023.0));
+  const auto r = bus_.write_word(static_cast<std::uint8_t>(index + 1), p::mx28::kTorqueLimit, limit);
+  if (!r.ok()) return {failure_status(r), "TORQUE_LIMIT write failed: " + r.message()};
   return {};
 }
 

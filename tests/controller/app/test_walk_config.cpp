@@ -90,7 +90,19 @@ std::vector<std::pair<std::string, double>> flatten(const WalkConfig& c) {
   add("safety.fall_tilt", c.fall_tilt_rad);
   add("safety.stop_timeout", c.stop_timeout);
   add("safety.tilt_filter_time_constant", c.tilt_filter_time_constant);
-  add("safety.max_consecutive_bus_failures", c.max_consecutive_bus_failures);
+  add("safety.max_consecutive_bus_failures", c.faults.bus_failures);
+  add("safety.alarm_torque_limit", c.faults.alarm_torque_limit);
+  add("safety.alarm_gain_scale", c.faults.alarm_gain_scale);
+  add("safety.max_goal_rate", c.max_goal_rate);
+  add("startup.checks", c.startup_checks.enabled);
+  add("startup.min_voltage_v", c.startup_checks.min_voltage_v);
+  add("startup.cm730_model", c.startup_checks.cm730_model);
+  add("startup.servo_model", c.startup_checks.servo_model);
+  add("startup.min_servo_firmware", c.startup_checks.min_servo_firmware);
+  add("buttons.mode_bit", c.buttons.mode_bit);
+  add("buttons.start_bit", c.buttons.start_bit);
+  for (std::size_t i = 0; i < c.buttons.modes.size(); ++i)
+    add("buttons.modes." + std::to_string(i), static_cast<int>(c.buttons.modes[i]));
   return v;
 }
 

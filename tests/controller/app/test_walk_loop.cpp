@@ -2,7 +2,8 @@
 // still IMU, and a script that can fail the bus, tilt the trunk or request a stop at a given exchange.
 // What is checked is the loop's policy: the schedule is walked and the robot stands at its end; a stop
 // request finishes the step and stands; a lost link ends the run at once with exit code 6 and the
-// reason; bus errors end it only after safety.max_consecutive_bus_failures periods in a row; a fall
+// reason; bus errors stop it (finish the step, stand, exit 6) only after safety.max_consecutive_bus_failures
+// periods in a row; a servo alarm and a DXL power loss follow the fault policy; a fall
 // releases the torque.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -49,6 +50,9 @@ class FakeRobot final : public io::Robot {
     state.specific_force_mps2 = {0, 0, 9.81};
     state.angular_rate_rad_s = {0, 0, 0};
     state.devices_answered = state.devices_expected = 21;
+    state.cm730_valid = true;
+    state.servo_error.fill(0);
+    gains.push_back(targets.p_gain);
     ++stats_.transactions;
     return script ? script(n, state) : io::HwResult{};
   }
@@ -61,6 +65,12 @@ class FakeRobot final : public io::Robot {
     return {};
   }
   std::vector<io::Indicators> indicators;  // every LED write, in order
+  io::HwResult set_torque_limit(int index, double fraction) override {
+    torque_limits.push_back({index, fraction});
+    return {};
+  }
+  std::vector<std::pair<int, double>> torque_limits;  // every TORQUE_LIMIT write
+  std::vector<std::array<std::uint8_t, io::kJoints>> gains;  // P gains of every exchange
   darwin::hil::BusStats bus_stats() const override { return stats_; }
 
  private:
@@ -175,29 +185,87 @@ TEST(WalkLoop, LostLinkDuringStartUpSaysSo) {
   EXPECT_EQ(f.robot.sent.size(), 11u);
 }
 
-TEST(WalkLoop, BusErrorsEndTheRunOnlyWhenTheyLastMaxConsecutivePeriods) {
+TEST(WalkLoop, BusErrorsStopTheWalkOnlyWhenTheyLastMaxConsecutivePeriods) {
   const auto failing = [](int from, int periods) {
-    return [=](int n, io::RobotState&) {
-      return n >= from && n < from + periods ? io::HwResult{io::HwStatus::BusError, "servo 12 did not answer"}
-                                             : io::HwResult{};
+    return [=](int n, io::RobotState& s) {
+      if (n < from || n >= from + periods) return io::HwResult{};
+      s.devices_answered = 0, s.cm730_valid = false, s.imu_valid = false, s.joint_valid.fill(false);
+      return io::HwResult{io::HwStatus::BusError, "servo 12 did not answer"};
     };
   };
   {
     Fixture f;
-    const int n = f.config.max_consecutive_bus_failures;
+    const int n = f.config.faults.bus_failures;
     f.robot.script = failing(f.startup_ticks + 100, n - 1);
     const auto r = f.walk({forward(0.1, 3)});
     EXPECT_EQ(r.exit_code, kExitOk) << r.reason;
+    EXPECT_EQ(r.stats.faults.failed_periods, n - 1);
   }
   {
+    // The bus stops answering for good: the walk stops (no new step), the step is finished open loop
+    // from the plan (the goals still reach the servos), the robot stands, then the run ends with 6.
     Fixture f;
-    const int n = f.config.max_consecutive_bus_failures;
-    f.robot.script = failing(f.startup_ticks + 100, 100000);
+    const int n = f.config.faults.bus_failures, from = f.startup_ticks + 100;
+    f.robot.script = failing(from, 100000);
     const auto r = f.walk({forward(0.1, 600)});
     EXPECT_EQ(r.exit_code, kExitBus);
-    EXPECT_EQ(r.reason, "lost the robot: servo 12 did not answer (" + std::to_string(n) + " periods in a row)");
-    EXPECT_EQ(f.robot.sent.size(), static_cast<std::size_t>(f.startup_ticks + 100 + n));
+    EXPECT_TRUE(r.completed);
+    EXPECT_EQ(r.reason, "bus failing: " + std::to_string(n) + " periods in a row without any reply (servo 12 did not answer)");
+    EXPECT_GT(f.robot.sent.size(), static_cast<std::size_t>(from + n)) << "it goes on commanding to stand";
+    EXPECT_LT((f.robot.sent.size() - from) * f.config.generator.preview.model.period, f.config.stop_timeout);
+    EXPECT_LT(max_leg_difference(f.robot.sent.back(), f.standing()), kStandingTolerance);
+    EXPECT_EQ(f.robot.releases, 0);
   }
+}
+
+TEST(WalkLoop, ServoAlarmGivesTheTorqueBackAtLowerGainAndStandsWithExitFour) {
+  Fixture f;
+  const int at = f.startup_ticks + 150, knee = 12;  // ID 13, R_KNEE
+  f.robot.script = [&](int n, io::RobotState& s) {
+    if (n >= at && n < at + 50) s.servo_error[knee] = 0x20;  // overload
+    return io::HwResult{};
+  };
+  const auto r = f.walk({forward(0.1, 600)});
+  EXPECT_EQ(r.exit_code, kExitRobot);
+  EXPECT_TRUE(r.completed);
+  EXPECT_EQ(r.reason.rfind("servo 13 (R_KNEE) reports overload: torque limit restored to 50 %", 0), 0u) << r.reason;
+  ASSERT_EQ(f.robot.torque_limits.size(), 1u) << "once, not every period the bit is set";
+  EXPECT_EQ(f.robot.torque_limits[0].first, knee);
+  EXPECT_DOUBLE_EQ(f.robot.torque_limits[0].second, 0.5);
+  EXPECT_EQ(f.robot.gains[at][knee] * 1, f.robot.gains.back()[knee] * 2) << "P gain halved after the alarm";
+  EXPECT_EQ(f.robot.gains[at][knee + 1], f.robot.gains.back()[knee + 1]) << "the other knee keeps its gain";
+  EXPECT_LT(max_leg_difference(f.robot.sent.back(), f.standing()), kStandingTolerance);
+  EXPECT_LT((f.robot.sent.size() - at) * f.config.generator.preview.model.period, f.config.stop_timeout);
+}
+
+TEST(WalkLoop, DxlPowerLossStopsCommandingAtOnceWithExitFour) {
+  Fixture f;
+  const int at = f.startup_ticks + 120;
+  f.robot.script = [&](int n, io::RobotState& s) {
+    if (n >= at) s.dxl_power = false;
+    return io::HwResult{};
+  };
+  const auto r = f.walk({forward(0.1, 600)});
+  EXPECT_EQ(r.exit_code, kExitRobot);
+  EXPECT_FALSE(r.completed);
+  EXPECT_EQ(r.reason, "DXL power lost (CM730 DXL_POWER reads 0): stopped commanding");
+  EXPECT_EQ(f.robot.sent.size(), static_cast<std::size_t>(at + 1)) << "nothing is sent after the loss is seen";
+}
+
+TEST(WalkLoop, NoGoalMovesFasterThanTheRateLimit) {
+  Fixture f;
+  const auto r = f.walk({forward(0.1, 3)});
+  EXPECT_EQ(r.stats.rate_limited_goals, 0) << "walking stays below safety.max_goal_rate";
+  f.config.max_goal_rate = 2.0;  // rad/s: below what the walk asks
+  std::string error;
+  f.loop = WalkLoop::create(f.config, error);
+  f.robot.sent.clear();
+  const auto slow = f.walk({forward(0.1, 3)});
+  EXPECT_GT(slow.stats.rate_limited_goals, 0);
+  double fastest = 0;
+  for (std::size_t k = 1; k < f.robot.sent.size(); ++k)
+    for (int i = 0; i < io::kJoints; ++i) fastest = std::max(fastest, std::abs(f.robot.sent[k][i] - f.robot.sent[k - 1][i]));
+  EXPECT_LE(fastest, 2.0 * f.config.generator.preview.model.period + 1e-12);
 }
 
 TEST(WalkLoop, FallReleasesTheTorque) {

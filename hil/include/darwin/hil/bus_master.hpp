@@ -27,6 +27,11 @@
 //   Example: READ 2 bytes at 1 Mbps: (8 + 8) * 10 / 1e6 * 1.5 = 0.24 ms + 0.5 ms + 5 ms = 5.74 ms.
 //   On a pty the baud is nominal and the margin dominates. With the FTDI latency timer at its
 //   16 ms default, replies arrive late: set it to 1 ms (serial_link.hpp) or raise the margin.
+//
+// A BULK_READ also ends early when the chain has broken: once some reply bytes arrived and then
+// nothing for `chain_gap` (default 3 ms), the rest will not come (on the CM730 a silent device
+// silences every device listed after it; the bus is quiet). Without this, one lost reply costs the
+// whole deadline, longer than a control period. Raise it with the 16 ms FTDI latency timer; 0 = off.
 #include <array>
 #include <chrono>
 #include <cstddef>
@@ -48,6 +53,7 @@ struct TimingConfig {
   double safety_factor = 1.5;
   std::chrono::microseconds reply_allowance{500};
   std::chrono::microseconds margin{5000};
+  std::chrono::microseconds chain_gap{3000};
 };
 
 // The formula above.

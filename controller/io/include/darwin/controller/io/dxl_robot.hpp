@@ -88,6 +88,8 @@ class DxlRobot final : public Robot {
   HwResult release() override;
   // One WRITE to the CM730 of LED_PANNEL, LED_HEAD and LED_EYE (addresses 25..29).
   HwResult set_indicators(const Indicators& indicators) override;
+  // One WRITE of TORQUE_LIMIT (34) to servo index + 1.
+  HwResult set_torque_limit(int index, double fraction) override;
 
   hil::BusMaster& bus() { return bus_; }
   hil::BusStats bus_stats() const override { return bus_.bus_stats(); }

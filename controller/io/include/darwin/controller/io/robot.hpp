@@ -44,12 +44,16 @@ struct RobotState {
   std::array<double, kJoints> velocity_rad_s{};
   std::array<double, kJoints> load_fraction{};  // PRESENT_LOAD, -1..1 of max torque (positive = CCW)
   std::array<bool, kJoints> joint_valid{};
+  // ERROR byte of each servo's reply this period (0 when it did not answer): alarm bits 0x01 input
+  // voltage, 0x04 overheating, 0x20 overload; 0x02 angle limit (a goal outside CW/CCW).
+  std::array<std::uint8_t, kJoints> servo_error{};
   bool imu_valid = false;
   protocols::BodyVector specific_force_mps2;  // body frame x fwd, y left, z up
   protocols::BodyVector angular_rate_rad_s;
   std::uint8_t buttons = 0;           // CM730 BUTTON as read (bit values: see the walk config's buttons.*)
   Indicators indicators;              // the CM730's LED registers as read back this period
   bool cm730_valid = false;           // the CM730 answered this period (buttons, indicators, voltage)
+  bool dxl_power = true;              // CM730 DXL_POWER as read (false: the servos' supply is off)
   double voltage_v = 0.0;
   FootReading right_foot, left_foot;
   int devices_answered = 0, devices_expected = 0;
@@ -86,6 +90,9 @@ class Robot {
   virtual HwResult release() = 0;
   // Sets the CM730's LEDs (one write; the next exchange reads them back into RobotState::indicators).
   virtual HwResult set_indicators(const Indicators& indicators) = 0;
+  // Sets servo `index`'s TORQUE_LIMIT to `fraction` of its maximum: after an alarm shutdown (the
+  // firmware set it to 0) the servo holds again, with at most that torque.
+  virtual HwResult set_torque_limit(int index, double fraction) = 0;
   // Transactions, retries, ... since the bus was opened.
   virtual hil::BusStats bus_stats() const = 0;
 };
