@@ -7,6 +7,7 @@ add_library(darwin_sim_ode
   src/fsr_model.cpp
   src/start_pose.cpp
   src/scenario_events.cpp
+  src/held_trunk.cpp
   src/check_config.cpp
   src/ode_world.cpp
   src/ode_plant.cpp

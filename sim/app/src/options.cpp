@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <iostream>
@@ -34,6 +35,21 @@ std::uint8_t device_id(const std::string& text, const std::string& option) {
   return static_cast<std::uint8_t>(v);
 }
 
+// "X,Y,Z": three numbers in [lo, hi].
+std::array<double, 3> triple(const std::string& text, const std::string& option, double lo, double hi) {
+  std::array<double, 3> v{};
+  std::size_t pos = 0;
+  for (int i = 0; i < 3; ++i) {
+    const std::size_t comma = i < 2 ? text.find(',', pos) : std::string::npos;
+    if (i < 2 && comma == std::string::npos) throw UsageError(option + ": '" + text + "' is not three numbers X,Y,Z");
+    const std::string part = text.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+    if (part.find(',') != std::string::npos) throw UsageError(option + ": '" + text + "' is not three numbers X,Y,Z");
+    v[i] = in_range(part, option, lo, hi);
+    pos = comma + 1;
+  }
+  return v;
+}
+
 BusTime ms(double v) { return BusTime(static_cast<std::int64_t>(std::llround(v * 1e6))); }
 
 }  // namespace
@@ -58,6 +74,7 @@ std::optional<SimOptions> parse_options(int argc, char** argv) {
 
   std::string plant = ode_available() ? "ode" : "ideal", clock = "realtime";
   std::string period = "10", step = "1", baud = "1000000", seed, inter_byte = "100";
+  std::string gyro_zero, accel_zero;
   std::string gyro = "firmware", accel_z = "+1", adc_noise = "0", checksum = "reply", bping = "silent";
   std::string faults_file, drop, ber, delay;
   std::vector<std::string> drop_id, ber_id, delay_id, silent, servo_error, power_cut;
@@ -99,6 +116,11 @@ std::optional<SimOptions> parse_options(int argc, char** argv) {
       ->type_name("SCALE")->group("Firmware (UNCONFIRMED behaviours)");
   app.add_option("--accel-z-sign", accel_z, "UNCONFIRMED ACCEL_Z sign: +1 (reads ~640 upright, default) or -1 (~384)")
       ->type_name("+1|-1")->group("Firmware (UNCONFIRMED behaviours)");
+  app.add_option("--gyro-zero", gyro_zero, "GYRO_X,GYRO_Y,GYRO_Z at rest, in counts (default 512,512,512; fractions\n"
+                                           "are a bias below one count): a unit whose zero is off, for dxl imu-calibrate")
+      ->type_name("X,Y,Z")->group("Firmware (UNCONFIRMED behaviours)");
+  app.add_option("--accel-zero", accel_zero, "ACCEL_X,ACCEL_Y,ACCEL_Z at 0 g, in counts (default 512,512,512)")
+      ->type_name("X,Y,Z")->group("Firmware (UNCONFIRMED behaviours)");
   app.add_option("--adc-noise", adc_noise, "CM730 mic/ADC channels: 512 +- this many counts of uniform noise (default 0)")
       ->type_name("COUNTS")->group("Firmware (UNCONFIRMED behaviours)");
   app.add_option("--mx28-checksum", checksum, "UNCONFIRMED MX-28/FSR reply to a bad checksum: reply (0x10, default),\n"
@@ -221,6 +243,8 @@ std::optional<SimOptions> parse_options(int argc, char** argv) {
     o.devices.cm730.imu.accel_z_sign = -1;
   else
     throw UsageError("--accel-z-sign: '" + accel_z + "' is not +1 or -1");
+  if (!gyro_zero.empty()) o.devices.cm730.gyro_zero = triple(gyro_zero, "--gyro-zero", 0, 1023);
+  if (!accel_zero.empty()) o.devices.cm730.accel_zero = triple(accel_zero, "--accel-zero", 0, 1023);
   o.devices.cm730.adc_noise = static_cast<std::uint16_t>(in_range(adc_noise, "--adc-noise", 0, 511));
   const auto policy = parse_checksum_policy(checksum);
   if (!policy) throw UsageError("--mx28-checksum: '" + checksum + "' is not one of reply, like-cm730, silent");

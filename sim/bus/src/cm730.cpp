@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <numbers>
 
 namespace darwin::sim {
 
@@ -52,8 +53,21 @@ void Cm730::power_on_at_start() {
 void Cm730::update_from_plant() {
   mem_[cm::kButton] = plant_.buttons();
   const ImuState imu = plant_.imu();
-  const p::BodyVector f{imu.specific_force_mps2.x, imu.specific_force_mps2.y, imu.specific_force_mps2.z};
-  const p::BodyVector w{imu.angular_rate_rad_s.x, imu.angular_rate_rad_s.y, imu.angular_rate_rad_s.z};
+  p::BodyVector f{imu.specific_force_mps2.x, imu.specific_force_mps2.y, imu.specific_force_mps2.z};
+  p::BodyVector w{imu.angular_rate_rad_s.x, imu.angular_rate_rad_s.y, imu.angular_rate_rad_s.z};
+  // A zero off 512: the same offset in counts expressed in body units, through the channel mapping of
+  // protocols::body_to_cm730_counts (ACCEL_X = -y, ACCEL_Y = +x, ACCEL_Z = sign * z; GYRO_X = -x,
+  // GYRO_Y = -y, GYRO_Z = +z), so that the reading is round(zero + value in counts) before the clamp.
+  const auto& az = options_.accel_zero;
+  const auto& gz = options_.gyro_zero;
+  const double g_per_count = p::kStandardGravity / p::kAccelCountsPerG;
+  const double rad_s_per_count = options_.imu.gyro.dps_per_count * std::numbers::pi / 180.0;
+  f.y -= (az[0] - p::kImuCenter) * g_per_count;
+  f.x += (az[1] - p::kImuCenter) * g_per_count;
+  f.z += options_.imu.accel_z_sign * (az[2] - p::kImuCenter) * g_per_count;
+  w.x -= (gz[0] - p::kImuCenter) * rad_s_per_count;
+  w.y -= (gz[1] - p::kImuCenter) * rad_s_per_count;
+  w.z += (gz[2] - p::kImuCenter) * rad_s_per_count;
   const p::Cm730ImuCounts c = p::body_to_cm730_counts(f, w, options_.imu);
   poke_word(cm::kGyroZ, c.gyro_z);
   poke_word(cm::kGyroY, c.gyro_y);

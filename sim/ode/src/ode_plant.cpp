@@ -12,6 +12,7 @@
 #include "check_config.hpp"
 #include "darwin/sim/ode/fsr_model.hpp"
 #include "darwin/sim/ode/imu_model.hpp"
+#include "held_trunk.hpp"
 #include "ode_world.hpp"
 #include "scenario_events.hpp"
 #include "start_pose.hpp"
@@ -43,6 +44,7 @@ struct OdePlant::Impl {
         feet{make_fsr(cfg, model, ground_normal, 0), make_fsr(cfg, model, ground_normal, 1)},
         imu(make_imu(cfg, model)),
         inputs(config.scenario.pushes, config.scenario.buttons),
+        held(config.scenario.held),
         falls(config.fall) {
     for (auto& s : servos) s.set_params(cfg.servo);
   }
@@ -71,6 +73,8 @@ struct OdePlant::Impl {
 
   std::vector<PlantEvent> events;
   ScenarioInputs inputs;
+  HeldTrunk held;
+  bool holding_enabled = true;  // off while settling (scenario time starts after it)
   FallDetector falls;
 
   double time() const { return static_cast<double>(steps) * h; }
@@ -95,6 +99,7 @@ struct OdePlant::Impl {
   // --- one physics step ---------------------------------------------------------------------------
   void step() {
     apply_scenario_inputs();
+    apply_hold();
     drive_servos();
     world->step(h);
     ++steps;
@@ -102,7 +107,30 @@ struct OdePlant::Impl {
     const Eigen::Isometry3d trunk = world->link_pose(model.trunk_link);
     const Eigen::Vector3d accel_point = trunk * model.frames[model.accelerometer_frame].pose.translation();
     imu.update(world->point_velocity(model.trunk_link, accel_point), trunk.linear(), world->angular_velocity(model.trunk_link));
-    falls.update(time(), trunk, ground_normal, events);
+    if (held.current() < 0) falls.update(time(), trunk, ground_normal, events);  // not while in someone's hands
+  }
+
+  // The scenario's `held` segments: the trunk kinematic and on its trajectory while one acts.
+  void apply_hold() {
+    if (held.empty() || !holding_enabled) return;
+    const double t = time();
+    const int k = held.segment_at(t);
+    const int trunk = model.trunk_link;
+    if (k != held.current()) {
+      if (k < 0) {
+        world->set_kinematic(trunk, false);
+        held.release();
+        event("released", "");
+        return;
+      }
+      // A segment that follows the previous one without a gap takes the trunk where it left it.
+      const Eigen::Isometry3d from = held.current() >= 0 ? held.end_pose() : world->link_pose(trunk);
+      if (held.current() < 0) world->set_kinematic(trunk, true);
+      held.begin(k, from);
+      event("held", held.describe(k));
+    }
+    if (k < 0) return;
+    world->drive_kinematic(trunk, held.pose_at(t), held.pose_at(t + h), h);
   }
 
   void apply_scenario_inputs() {
@@ -147,9 +175,11 @@ struct OdePlant::Impl {
   void settle(double duration) {
     ScenarioInputs scenario_inputs = std::move(inputs);
     inputs = ScenarioInputs();
+    holding_enabled = false;
     const std::int64_t n = static_cast<std::int64_t>(std::llround(duration / h));
     for (std::int64_t i = 0; i < n; ++i) step();
     inputs = std::move(scenario_inputs);
+    holding_enabled = true;
     const Eigen::Vector3d mid = 0.5 * (sole_pose(0).translation() + sole_pose(1).translation());
     Eigen::Vector3d shift(-mid.x(), -mid.y(), 0.0);
     shift -= ground_normal * ground_normal.dot(shift);  // stay on a sloped ground
@@ -191,6 +221,7 @@ std::unique_ptr<OdePlant> make_ode_plant(const OdePlantConfig& config, std::stri
     if (!p.force_world_n.allFinite() || !p.point_trunk_m.allFinite() || p.start_s < 0 || !(p.duration_s > 0))
       return fail("scenario push " + std::to_string(i) + ": time/duration/force/point must be finite, duration > 0");
   }
+  if (c.hang_trunk && !scen.held.empty()) return fail("scenario 'held' and OdePlantConfig.hang_trunk exclude each other");
   auto model = load_robot_model(c.urdf_path, c.servo_map_path, &err);
   if (!model) return fail(err);
   const std::string variant = !c.torso_com_variant.empty() ? c.torso_com_variant : scen.torso_com_variant;

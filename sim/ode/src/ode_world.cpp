@@ -258,6 +258,33 @@ Eigen::Vector3d OdeWorld::weld_torque(int handle) const {
   return vec(welds_[handle].fb->t1);
 }
 
+void OdeWorld::set_kinematic(int link, bool on) {
+  const dBodyID b = bodies_[link];
+  if (on) {
+    dBodySetKinematic(b);
+    dBodySetFiniteRotationMode(b, 1);
+  } else {
+    dBodySetDynamic(b);  // restores the mass
+    dBodySetFiniteRotationMode(b, 0);
+  }
+}
+
+void OdeWorld::drive_kinematic(int link, const Eigen::Isometry3d& now, const Eigen::Isometry3d& next, double h) {
+  const dBodyID b = bodies_[link];
+  const Eigen::Vector3d& com = model_.links[link].com;
+  const Eigen::Vector3d c0 = now * com, c1 = next * com;
+  dBodySetPosition(b, c0.x(), c0.y(), c0.z());
+  dMatrix3 R;
+  to_ode(now.linear(), R);
+  dBodySetRotation(b, R);
+  const Eigen::Vector3d v = (c1 - c0) / h;
+  const Eigen::AngleAxisd turn(next.linear() * now.linear().transpose());  // world frame, over the step
+  const Eigen::Vector3d w = turn.axis() * (turn.angle() / h);
+  dBodySetLinearVel(b, v.x(), v.y(), v.z());
+  dBodySetAngularVel(b, w.x(), w.y(), w.z());
+  joint_cache_valid_ = false;
+}
+
 // --- state --------------------------------------------------------------------------------------
 
 Eigen::Isometry3d OdeWorld::link_pose(int link) const {
@@ -367,6 +394,7 @@ void OdeWorld::collide_pair(dGeomID o1, dGeomID o2) {
   dGeomID a = g1 ? o2 : o1, b = g1 ? o1 : o2;
   const bool with_ground = g1 || g2;
   const int la = geom_link_[reinterpret_cast<std::intptr_t>(dGeomGetData(a))];
+  if (with_ground && dBodyIsKinematic(dGeomGetBody(a))) return;  // held: hands and floor, nothing to solve
   int lb = -1;
   if (!with_ground) {
     lb = geom_link_[reinterpret_cast<std::intptr_t>(dGeomGetData(b))];

@@ -51,6 +51,18 @@ class OdeWorld {
   int weld_to_world(int link);
   // Torque (world frame) the weld applied to its link in the last step; zero for a bad handle.
   Eigen::Vector3d weld_torque(int handle) const;
+  // The trunk in a person's hands (scenario `held`): `link` becomes an ODE kinematic body, or dynamic
+  // again (keeping its last velocity). Kinematic rather than a stiff joint to the world that is moved:
+  // a kinematic body follows the commanded motion exactly, so the IMU reads exactly the commanded
+  // rate and orientation (what a calibration test compares against), it adds no solver rows, and the
+  // limbs' and the ground's reactions cannot move it (hands are far stiffer than the robot's joints);
+  // a driven weld would lag by its ERP correction and pass the limbs' swinging on to the trunk. While
+  // kinematic the body integrates its rotation exactly (ODE's finite rotation mode) and makes no
+  // ground contacts (both sides immovable: nothing to solve).
+  void set_kinematic(int link, bool on);
+  // Puts a kinematic `link` at `now` (link frame) moving so that the next step() of h seconds ends
+  // at `next`.
+  void drive_kinematic(int link, const Eigen::Isometry3d& now, const Eigen::Isometry3d& next, double h);
 
   // --- state ---
   int link_count() const { return static_cast<int>(bodies_.size()); }

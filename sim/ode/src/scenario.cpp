@@ -1,6 +1,7 @@
 #include "darwin/sim/ode/scenario.hpp"
 
 #include <cmath>
+#include <sstream>
 
 #include "yaml_util.hpp"
 
@@ -9,11 +10,78 @@ namespace {
 
 Eigen::Vector3d to_vec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
 
+constexpr double kDeg = M_PI / 180.0;
+
+// ZYX, as GroundTruth's roll / pitch / yaw: R = Rz(yaw) * Ry(pitch) * Rx(roll).
+Eigen::Quaterniond from_rpy(double roll, double pitch, double yaw) {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                            Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()));
+}
+
+const char* const kHoldPoseNames = "upright, upside_down, on_back, on_front, on_left_side, on_right_side";
+
+HoldSegment parse_hold(const YAML::Node& n, const std::string& path, const yaml::Reader& r) {
+  r.check_keys(n, path, {"time", "duration", "move", "ramp", "pose", "rpy_deg", "turn", "height"});
+  HoldSegment h;
+  h.start_s = r.number(r.required(n, path, "time"), path + ".time");
+  if (!(h.start_s >= 0.0)) r.fail(n["time"], path + ".time", "must be >= 0");
+  h.duration_s = r.number(r.required(n, path, "duration"), path + ".duration");
+  if (!(h.duration_s > 0.0)) r.fail(n["duration"], path + ".duration", "must be > 0");
+  h.move_s = h.duration_s;
+  if (n["move"]) {
+    h.move_s = r.number(n["move"], path + ".move");
+    if (!(h.move_s > 0.0 && h.move_s <= h.duration_s))
+      r.fail(n["move"], path + ".move", "must be > 0 and at most the duration (" + std::to_string(h.duration_s) + " s)");
+  }
+  h.ramp_s = hold_default_ramp_s(h.move_s);
+  if (n["ramp"]) {
+    h.ramp_s = r.number(n["ramp"], path + ".ramp");
+    if (!(h.ramp_s >= 0.0 && h.ramp_s <= 0.5 * h.move_s + 1e-12))
+      r.fail(n["ramp"], path + ".ramp", "must be >= 0 and at most half the move (" + std::to_string(0.5 * h.move_s) + " s)");
+  }
+  const int motions = (n["pose"] ? 1 : 0) + (n["rpy_deg"] ? 1 : 0) + (n["turn"] ? 1 : 0);
+  if (motions > 1) r.fail(n, path, "pose, rpy_deg and turn exclude each other (one motion per segment)");
+  if (const YAML::Node p = n["pose"]) {
+    h.pose_name = r.string(p, path + ".pose");
+    const auto q = named_hold_pose(h.pose_name);
+    if (!q) r.fail(p, path + ".pose", std::string("expected one of ") + kHoldPoseNames + ", got '" + h.pose_name + "'");
+    h.motion = HoldSegment::Motion::Pose;
+    h.orientation = *q;
+  }
+  if (const YAML::Node p = n["rpy_deg"]) {
+    const auto a = r.vec3(p, path + ".rpy_deg");
+    h.motion = HoldSegment::Motion::Pose;
+    h.orientation = from_rpy(a[0] * kDeg, a[1] * kDeg, a[2] * kDeg);
+    std::ostringstream name;
+    name << "rpy_deg [" << a[0] << ", " << a[1] << ", " << a[2] << "]";
+    h.pose_name = name.str();
+  }
+  if (const YAML::Node t = n["turn"]) {
+    const std::string tp = path + ".turn";
+    r.check_keys(t, tp, {"axis", "angle_deg"});
+    const std::string axis = r.string(r.required(t, tp, "axis"), tp + ".axis");
+    if (axis == "x") h.turn_axis = 0;
+    else if (axis == "y") h.turn_axis = 1;
+    else if (axis == "z") h.turn_axis = 2;
+    else r.fail(t["axis"], tp + ".axis", "expected x, y or z (the trunk's own axis), got '" + axis + "'");
+    const double deg = r.number(r.required(t, tp, "angle_deg"), tp + ".angle_deg");
+    if (!(std::abs(deg) > 0.0 && std::abs(deg) <= 3600.0))
+      r.fail(t["angle_deg"], tp + ".angle_deg", "must be non-zero and within +-3600 degrees");
+    h.motion = HoldSegment::Motion::Turn;
+    h.turn_rad = deg * kDeg;
+  }
+  if (const YAML::Node z = n["height"]) {
+    h.height_m = r.number(z, path + ".height");
+    if (!(*h.height_m > 0.0 && *h.height_m <= 5.0)) r.fail(z, path + ".height", "must be in (0, 5] m");
+  }
+  return h;
+}
+
 Scenario parse(const YAML::Node& root, const yaml::Reader& r) {
   Scenario s;
   s.source = r.file();
   if (root.IsNull()) return s;  // an empty file is the default scenario
-  r.check_keys(root, "", {"name", "end_time", "start_pose", "model", "ground", "extra_trunk_mass", "pushes", "buttons"});
+  r.check_keys(root, "", {"name", "end_time", "start_pose", "model", "ground", "extra_trunk_mass", "pushes", "buttons", "held"});
   if (root["name"]) s.name = r.string(root["name"], "name");
   if (root["end_time"]) {
     s.end_time_s = r.number(root["end_time"], "end_time");
@@ -93,10 +161,38 @@ Scenario parse(const YAML::Node& root, const yaml::Reader& r) {
       s.buttons.push_back(press);
     }
   }
+  if (const YAML::Node h = root["held"]) {
+    if (!h.IsSequence()) r.fail(h, "held", "expected a list of segments {time, duration, [move], [ramp], [pose | rpy_deg | turn], [height]}");
+    for (size_t i = 0; i < h.size(); ++i) {
+      const std::string path = "held[" + std::to_string(i) + "]";
+      HoldSegment seg = parse_hold(h[i], path, r);
+      if (!s.held.empty()) {
+        const HoldSegment& prev = s.held.back();
+        const double prev_end = prev.start_s + prev.duration_s;
+        if (seg.start_s < prev_end - 1e-9) {
+          std::ostringstream m;
+          m << "starts at " << seg.start_s << " s, before held[" << i - 1 << "] ends (" << prev_end
+            << " s): segments are in time order and do not overlap";
+          r.fail(h[i]["time"], path + ".time", m.str());
+        }
+      }
+      s.held.push_back(seg);
+    }
+  }
   return s;
 }
 
 }  // namespace
+
+std::optional<Eigen::Quaterniond> named_hold_pose(const std::string& name) {
+  if (name == "upright") return from_rpy(0, 0, 0);
+  if (name == "upside_down") return from_rpy(M_PI, 0, 0);
+  if (name == "on_back") return from_rpy(0, -M_PI / 2, 0);       // trunk x (front) up
+  if (name == "on_front") return from_rpy(0, M_PI / 2, 0);       // trunk x down
+  if (name == "on_left_side") return from_rpy(-M_PI / 2, 0, 0);  // trunk y (left) down
+  if (name == "on_right_side") return from_rpy(M_PI / 2, 0, 0);  // trunk y up
+  return std::nullopt;
+}
 
 std::optional<Scenario> load_scenario(const std::string& path, std::string* error) {
   try {

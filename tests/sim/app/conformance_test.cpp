@@ -336,6 +336,10 @@ TEST(DarwinSimConformance, BadArgumentsGiveOneErrorLine) {
       {"--pty", (dir / "x").string(), "--rt-priority", "150"},
       {"--pty", (dir / "x").string(), "--accel-z-sign", "2"},
       {"--pty", (dir / "x").string(), "--gyro-scale", "fast"},
+      {"--pty", (dir / "x").string(), "--gyro-zero", "512,512"},
+      {"--pty", (dir / "x").string(), "--accel-zero", "517,509,x"},
+      {"--pty", (dir / "x").string(), "--accel-zero", "517,509,514,1"},
+      {"--pty", (dir / "x").string(), "--accel-zero", "517,509,2000"},
   };
   int i = 0;
   for (const auto& args : cases) {
@@ -360,7 +364,7 @@ TEST(DarwinSimConformance, HelpDocumentsEveryOption) {
   const std::string help = p.stdout_text();
   for (const char* opt : {"--pty", "--serial", "--baud", "--plant", "--clock", "--period", "--step", "--wire-timing",
                           "--fsr", "--seed", "--inter-byte-timeout", "--verbose", "--rt-priority", "--gyro-scale", "--accel-z-sign",
-                          "--adc-noise", "--mx28-checksum", "--mx28-broadcast-ping", "--no-torque-on-goal",
+                          "--gyro-zero", "--accel-zero", "--adc-noise", "--mx28-checksum", "--mx28-broadcast-ping", "--no-torque-on-goal",
                           "--mx28-partial-word-writes", "--mx28-reset-keeps-id", "--faults", "--drop", "--drop-id",
                           "--silent", "--ber", "--ber-id", "--delay", "--delay-id", "--servo-error", "--power-cut",
                           "--scenario", "--log", "--stop-on-fall"})

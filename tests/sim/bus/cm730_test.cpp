@@ -214,6 +214,34 @@ TEST(Cm730Sensors, ImuButtonVoltageFromPlant) {
   EXPECT_EQ(c.peek(cm::kVoltage), 116);
 }
 
+TEST(Cm730Sensors, ZeroOffsetsShiftEveryChannelByTheirCounts) {
+  FakePlant plant;
+  plant.imu_state.specific_force_mps2 = {1.0, -2.0, 9.0};
+  plant.imu_state.angular_rate_rad_s = {0.5, -0.25, 1.0};
+  Cm730Options opt;
+  opt.imu.gyro.dps_per_count = protocols::GyroScale::kOlderFirmware500dps;
+  opt.imu.accel_z_sign = -1;
+  const auto nominal = protocols::body_to_cm730_counts({1.0, -2.0, 9.0}, {0.5, -0.25, 1.0}, opt.imu);
+  opt.gyro_zero = {500, 520, 530};
+  opt.accel_zero = {517, 509, 514};
+  Cm730 c(plant, nullptr, opt);
+  c.update_from_plant();
+  EXPECT_EQ(c.peek_word(cm::kGyroX), nominal.gyro_x - 12);
+  EXPECT_EQ(c.peek_word(cm::kGyroY), nominal.gyro_y + 8);
+  EXPECT_EQ(c.peek_word(cm::kGyroZ), nominal.gyro_z + 18);
+  EXPECT_EQ(c.peek_word(cm::kAccelX), nominal.accel_x + 5);
+  EXPECT_EQ(c.peek_word(cm::kAccelY), nominal.accel_y - 3);
+  EXPECT_EQ(c.peek_word(cm::kAccelZ), nominal.accel_z + 2);  // the zero in counts, whatever the Z sign
+  // At rest a fraction of a count is a bias below one count: 512.4 reads 512, 512.6 reads 513.
+  plant.imu_state.angular_rate_rad_s = {0, 0, 0};
+  opt.gyro_zero = {512.4, 512.6, 511.4};
+  Cm730 f(plant, nullptr, opt);
+  f.update_from_plant();
+  EXPECT_EQ(f.peek_word(cm::kGyroX), 512);
+  EXPECT_EQ(f.peek_word(cm::kGyroY), 513);
+  EXPECT_EQ(f.peek_word(cm::kGyroZ), 511);
+}
+
 TEST(Cm730Sensors, AdcNoiseIsBoundedAndSeeded) {
   FakePlant plant;
   Cm730Options opt;

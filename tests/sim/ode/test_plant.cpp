@@ -481,3 +481,67 @@ TEST(Plant, ThreadedQuickStepStands) {
   EXPECT_FALSE(make_ode_plant(c, &err));
   EXPECT_NE(err.find("threads"), std::string::npos) << err;
 }
+
+TEST(Plant, HeldTrunkFollowsTheScenarioAndTheImuReadsIt) {
+  // Lifted upright, a quarter turn counter-clockwise, laid on its back, then let go.
+  OdePlantConfig c = test::quiet_config();
+  c.imu.gyro_noise_std_rad_s = 0.0;
+  c.imu.accel_noise_std_mps2 = 0.0;
+  std::string err;
+  auto s = parse_scenario(R"(
+start_pose: {counts: [1498, 2518, 1845, 2248, 2381, 1712, 2048, 2048, 2052, 2044, 1637, 2459, 2653, 1443, 2389, 1707, 2057, 2039, 2048, 2161]}
+held:
+  - {time: 0.0, duration: 1.5, move: 1.0, pose: upright, height: 0.55}
+  - {time: 1.5, duration: 2.5, move: 2.0, ramp: 1.0, turn: {axis: z, angle_deg: 90}}
+  - {time: 4.0, duration: 2.0, move: 1.0, pose: on_back}
+)", "inline", &err);
+  ASSERT_TRUE(s) << err;
+  c.scenario = *s;
+  auto p = make(c);
+  ASSERT_TRUE(p);
+  p->advance(1.5);
+  GroundTruth g = p->ground_truth();
+  EXPECT_NEAR(g.base_position.z(), 0.55, 1e-9);
+  EXPECT_NEAR(g.roll, 0.0, 1e-9);
+  EXPECT_NEAR(g.pitch, 0.0, 1e-9);  // level, not the standing lean
+  EXPECT_NEAR(g.yaw, 0.0, 1e-9);    // named poses face the initial heading
+  EXPECT_NEAR(g.base_angular_velocity.norm(), 0.0, 1e-9);
+  EXPECT_NEAR(p->imu().specific_force_mps2.z, kG, 0.01);
+  EXPECT_NEAR(p->imu().specific_force_mps2.x, 0.0, 0.01);
+  EXPECT_EQ(p->ground_contact_count(), 0) << "held clear of the floor";
+  // The turn: the gyro's z integrates to the commanded angle, and its peak is 90 / (2 - 1) deg/s.
+  double integral = 0.0, peak = 0.0;
+  while (p->time_s() < 4.0 - 1e-9) {
+    p->advance(0.001);
+    integral += p->imu().angular_rate_rad_s.z * 0.001;
+    peak = std::max(peak, p->imu().angular_rate_rad_s.z);
+  }
+  EXPECT_NEAR(integral, M_PI / 2, 1e-4);
+  EXPECT_NEAR(peak * 180 / M_PI, 90.0, 0.5);
+  g = p->ground_truth();
+  EXPECT_NEAR(g.yaw, M_PI / 2, 1e-9);
+  // On its back: the accelerometer reads +g forward; no fall is reported while it is held.
+  p->advance(1.9);
+  EXPECT_NEAR(p->imu().specific_force_mps2.x, kG, 0.01);
+  EXPECT_NEAR(p->imu().specific_force_mps2.z, 0.0, 0.01);
+  EXPECT_FALSE(p->fallen());
+  // Let go: it drops to the floor and the fall detector sees it.
+  p->advance(1.5);
+  EXPECT_TRUE(p->fallen());
+  EXPECT_LT(p->ground_truth().base_position.z(), 0.2);
+  std::string kinds;
+  for (const auto& e : p->events()) kinds += e.kind + (e.kind == "held" ? "(" + e.detail + ")" : "") + " ";
+  EXPECT_NE(kinds.find("held(held[0]: pose upright, height 0.55 m over 1 s) held(held[1]: turn z +90 deg over 2 s) "
+                       "held(held[2]: pose on_back over 1 s) released fall"),
+            std::string::npos)
+      << kinds;
+}
+
+TEST(Plant, HeldAndHangExcludeEachOther) {
+  OdePlantConfig c = test::quiet_config();
+  std::string err;
+  c.scenario = *parse_scenario("held: [{time: 0, duration: 1}]", "inline", &err);
+  c.hang_trunk = true;
+  EXPECT_FALSE(make_ode_plant(c, &err));
+  EXPECT_NE(err.find("held"), std::string::npos) << err;
+}

@@ -82,3 +82,61 @@ TEST(Scenario, MissingFile) {
   EXPECT_FALSE(load_scenario("/nonexistent/scenario.yaml", &err));
   EXPECT_NE(err.find("/nonexistent/scenario.yaml"), std::string::npos) << err;
 }
+
+TEST(Scenario, ShippedImuCalibrationLoads) {
+  std::string err;
+  auto s = load_scenario(test::asset("scenarios/imu-calibration.yaml"), &err);
+  ASSERT_TRUE(s) << err;
+  ASSERT_EQ(s->held.size(), 9u);
+  const auto& up = s->held[0];
+  EXPECT_EQ(up.motion, HoldSegment::Motion::Pose);
+  EXPECT_EQ(up.pose_name, "upright");
+  ASSERT_TRUE(up.height_m);
+  EXPECT_DOUBLE_EQ(*up.height_m, 0.55);
+  EXPECT_DOUBLE_EQ(up.move_s, 1.5);
+  EXPECT_DOUBLE_EQ(up.ramp_s, 0.375);  // default: a quarter of a short move
+  const auto& ccw = s->held[1];
+  EXPECT_EQ(ccw.motion, HoldSegment::Motion::Turn);
+  EXPECT_EQ(ccw.turn_axis, 2);
+  EXPECT_NEAR(ccw.turn_rad, 2 * M_PI, 1e-12);
+  EXPECT_DOUBLE_EQ(ccw.ramp_s, 2.5);
+  EXPECT_NEAR(s->held[2].turn_rad, -2 * M_PI, 1e-12);
+  EXPECT_EQ(s->held[5].pose_name, "on_front");
+  // Each segment starts where the previous one ends: the robot is never let go before the end.
+  for (size_t i = 1; i < s->held.size(); ++i)
+    EXPECT_DOUBLE_EQ(s->held[i].start_s, s->held[i - 1].start_s + s->held[i - 1].duration_s) << i;
+}
+
+TEST(Scenario, HeldPosesAreTheNamedOrientations) {
+  // Gravity's direction seen in the trunk frame for each named pose.
+  auto up_in_trunk = [](const char* name) { return Eigen::Vector3d(named_hold_pose(name)->conjugate() * Eigen::Vector3d::UnitZ()); };
+  EXPECT_TRUE(up_in_trunk("upright").isApprox(Eigen::Vector3d(0, 0, 1), 1e-12));
+  EXPECT_TRUE(up_in_trunk("upside_down").isApprox(Eigen::Vector3d(0, 0, -1), 1e-12));
+  EXPECT_TRUE(up_in_trunk("on_back").isApprox(Eigen::Vector3d(1, 0, 0), 1e-12));        // front up
+  EXPECT_TRUE(up_in_trunk("on_front").isApprox(Eigen::Vector3d(-1, 0, 0), 1e-12));
+  EXPECT_TRUE(up_in_trunk("on_left_side").isApprox(Eigen::Vector3d(0, -1, 0), 1e-12));  // left side down
+  EXPECT_TRUE(up_in_trunk("on_right_side").isApprox(Eigen::Vector3d(0, 1, 0), 1e-12));
+  EXPECT_FALSE(named_hold_pose("sideways"));
+}
+
+TEST(Scenario, HeldErrorsNameTheKey) {
+  auto err = [](const std::string& held) { return error_of("held:\n" + held); };
+  EXPECT_NE(err("  - {time: 0, duration: 1, pose: sideways}\n").find("bad.yaml:2"), std::string::npos);
+  EXPECT_NE(err("  - {time: 0, duration: 1, pose: sideways}\n").find("'held[0].pose': expected one of upright"), std::string::npos);
+  EXPECT_NE(err("  - {time: 0, duration: 1, turn: {axis: w, angle_deg: 90}}\n").find("'held[0].turn.axis'"), std::string::npos);
+  EXPECT_NE(err("  - {time: 0, duration: 1, turn: {axis: z}}\n").find("angle_deg"), std::string::npos);
+  EXPECT_NE(err("  - {time: 0, duration: 1, turn: {axis: z, angle_deg: 0}}\n").find("'held[0].turn.angle_deg'"), std::string::npos);
+  EXPECT_NE(err("  - {time: 0, duration: 1, move: 2}\n").find("'held[0].move': must be > 0 and at most the duration"),
+            std::string::npos);
+  EXPECT_NE(err("  - {time: 0, duration: 2, ramp: 1.5}\n").find("'held[0].ramp'"), std::string::npos);
+  EXPECT_NE(err("  - {time: 0, duration: 1, height: -1}\n").find("'held[0].height'"), std::string::npos);
+  EXPECT_NE(err("  - {time: 0, duration: 1, pose: upright, turn: {axis: z, angle_deg: 90}}\n").find("exclude each other"),
+            std::string::npos);
+  EXPECT_NE(err("  - {time: 0, duration: 1, rpy_deg: [0, 90]}\n").find("'held[0].rpy_deg'"), std::string::npos);
+  EXPECT_NE(err("  - {time: 0, duration: 1, spin: 3}\n").find("'held[0].spin': unknown key"), std::string::npos);
+  EXPECT_NE(err("  - {duration: 1}\n").find("missing required key 'time'"), std::string::npos);
+  const std::string overlap = err("  - {time: 0, duration: 2}\n  - {time: 1.5, duration: 1}\n");
+  EXPECT_NE(overlap.find("bad.yaml:3"), std::string::npos) << overlap;
+  EXPECT_NE(overlap.find("'held[1].time': starts at 1.5 s, before held[0] ends (2 s)"), std::string::npos) << overlap;
+  EXPECT_NE(error_of("held: {time: 0}\n").find("'held': expected a list"), std::string::npos);
+}

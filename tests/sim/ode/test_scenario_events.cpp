@@ -1,10 +1,12 @@
-// Scenario inputs (pushes, buttons) and fall detection alone (no ODE; sim/ode/src/scenario_events.hpp).
+// Scenario inputs (pushes, buttons), fall detection and the held trunk's trajectory alone (no ODE;
+// sim/ode/src/scenario_events.hpp, held_trunk.hpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <string>
 #include <vector>
 
+#include "held_trunk.hpp"
 #include "scenario_events.hpp"
 
 using namespace darwin::sim::ode;
@@ -138,4 +140,62 @@ TEST(FallDetector, MeasuredAgainstTheGroundNormalOnASlope) {
   EXPECT_FALSE(square.fallen());
   against.update(1.0, trunk_at(0.3, -0.2), n, events);
   EXPECT_TRUE(against.fallen());
+}
+
+// ---- held segments (sim/ode/src/held_trunk.hpp) ---------------------------------------------------
+
+TEST(HeldTrunk, SmoothProgressIsContinuousAndPeaksAtOneOverMoveMinusRamp) {
+  const double T = 5.0, ramp = 0.5, h = 1e-4;
+  double prev_s = 0.0, prev_rate = 0.0, peak = 0.0, integral = 0.0;
+  for (double t = 0.0; t <= T + 1e-9; t += h) {
+    const Progress p = smooth_progress(t, T, ramp);
+    EXPECT_GE(p.s, prev_s - 1e-12);
+    EXPECT_LT(std::abs(p.rate - prev_rate), 1e-3) << t;  // the rate has no step
+    integral += p.rate * h;
+    peak = std::max(peak, p.rate);
+    prev_s = p.s;
+    prev_rate = p.rate;
+  }
+  EXPECT_NEAR(smooth_progress(0, T, ramp).s, 0.0, 1e-12);
+  EXPECT_NEAR(smooth_progress(T, T, ramp).s, 1.0, 1e-12);
+  EXPECT_NEAR(smooth_progress(T, T, ramp).rate, 0.0, 1e-12);
+  EXPECT_NEAR(integral, 1.0, 1e-3);
+  EXPECT_NEAR(peak, 1.0 / (T - ramp), 1e-9);
+  EXPECT_NEAR(smooth_progress(T / 2, T, T / 2).rate, 2.0 / T, 1e-9);  // ramp = move/2: a raised cosine
+  EXPECT_NEAR(smooth_progress(7.0, T, ramp).s, 1.0, 1e-12);          // after the move: held
+}
+
+TEST(HeldTrunk, SegmentsTurnAboutTheTrunkAxisAndMoveToPoses) {
+  HoldSegment lift;
+  lift.start_s = 0.0;
+  lift.duration_s = lift.move_s = 1.0;
+  lift.motion = HoldSegment::Motion::Pose;
+  lift.orientation = *named_hold_pose("on_back");
+  lift.height_m = 0.5;
+  HoldSegment turn;
+  turn.start_s = 1.0;
+  turn.duration_s = 2.0;
+  turn.move_s = 1.5;
+  turn.motion = HoldSegment::Motion::Turn;
+  turn.turn_axis = 0;  // the trunk's x, which points up when on its back
+  turn.turn_rad = M_PI / 2;
+  HeldTrunk held({lift, turn});
+  EXPECT_EQ(held.segment_at(-0.1), -1);
+  EXPECT_EQ(held.segment_at(0.0), 0);
+  EXPECT_EQ(held.segment_at(1.0), 1);
+  EXPECT_EQ(held.segment_at(3.0), -1);
+  Eigen::Isometry3d start = Eigen::Isometry3d::Identity();
+  start.translation() = Eigen::Vector3d(0.1, 0.2, 0.3);
+  held.begin(0, start);
+  EXPECT_TRUE(held.pose_at(0.0).isApprox(start, 1e-12));
+  const Eigen::Isometry3d back = held.end_pose();
+  EXPECT_TRUE(back.translation().isApprox(Eigen::Vector3d(0.1, 0.2, 0.5), 1e-12));
+  EXPECT_TRUE((back.linear().transpose() * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d::UnitX(), 1e-12));
+  held.begin(1, back);
+  const Eigen::Isometry3d turned = held.end_pose();
+  // A quarter turn about the (vertical) trunk x: trunk x still up, trunk y now along the old trunk z.
+  EXPECT_TRUE((turned.linear() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitZ(), 1e-12));
+  EXPECT_TRUE((turned.linear() * Eigen::Vector3d::UnitY()).isApprox(back.linear() * Eigen::Vector3d::UnitZ(), 1e-12));
+  EXPECT_TRUE(turned.translation().isApprox(back.translation(), 1e-12));
+  EXPECT_EQ(held.describe(1), "held[1]: turn x +90 deg over 1.5 s");
 }

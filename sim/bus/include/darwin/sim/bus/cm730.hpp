@@ -6,7 +6,7 @@
 //  * DXL_POWER (24) switches the servo rail (callback to the bus); 0 at boot and after RESET.
 //  * BUTTON, GYRO_*, ACCEL_*, VOLTAGE refreshed from the plant; gyro/accel as 10-bit counts through
 //    protocols::body_to_cm730_counts. The gyro scale and the ACCEL_Z sign are UNCONFIRMED (§3.2, §10.1-2)
-//    and therefore options (Cm730Options::imu).
+//    and therefore options (Cm730Options::imu), as are the channels' zero counts (default 512).
 //  * ADC channels 1..15 (51..79, mics at 51 and 67): constant mid-scale, or uniform noise around it.
 //  * WRITE / SYNC_WRITE slice: rejected whole with 0x08 when it touches a read-only or unknown byte,
 //    starts on the high byte or ends on the low byte of a word, leaves a byte's range, or runs past 89.
@@ -17,6 +17,7 @@
 //  * Bad checksum: a corrupt PING gets nothing; anything else 0x10 under the §1.4 rules.
 //  * Broadcast PING: answered after (own ID) ms.
 //  * BAUD_RATE reconfigures both UARTs at once (the bus reports the new host rate).
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <random>
@@ -29,6 +30,11 @@ namespace darwin::sim {
 
 struct Cm730Options {
   protocols::ImuConvention imu{};  // gyro dps/count and ACCEL_Z sign: UNCONFIRMED, see §3.2
+  // The sensors' zero in counts, channels X, Y, Z: what GYRO_* read at rest and ACCEL_* at 0 g. 512
+  // is the nominal zero; a real unit's sits a few counts off (sensor bias), which `dxl imu-calibrate`
+  // measures. Fractions are a bias below one count (the reading is rounded after adding it).
+  std::array<double, 3> gyro_zero{512.0, 512.0, 512.0};
+  std::array<double, 3> accel_zero{512.0, 512.0, 512.0};
   std::uint16_t adc_level = 512;   // every ADC / mic channel reads this (10-bit)
   std::uint16_t adc_noise = 0;     // > 0: uniform noise of +-adc_noise counts, drawn at every read
   std::uint64_t noise_seed = 1;

@@ -95,7 +95,8 @@ struct OdePlantConfig {
 
 struct PlantEvent {
   double time_s = 0.0;
-  std::string kind;    // "fall", "push_start", "push_end", "button_down", "button_up", "power_on", "power_off"
+  std::string kind;    // "fall", "push_start", "push_end", "button_down", "button_up", "power_on", "power_off",
+                       // "held" (a held segment starts; detail says which), "released"
   std::string detail;
 };
 
