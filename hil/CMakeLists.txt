@@ -16,7 +16,7 @@ target_link_libraries(darwin_hil PUBLIC darwin_protocols Threads::Threads PRIVAT
 target_compile_features(darwin_hil PUBLIC cxx_std_20)
 set_target_properties(darwin_hil PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_executable(dxl tools/dxl.cpp tools/recording_commands.cpp)
+add_executable(dxl tools/dxl.cpp tools/recording_commands.cpp tools/imu_calibrate_command.cpp tools/imu_calibration.cpp)
 target_link_libraries(dxl PRIVATE darwin_hil CLI11::CLI11)
 
 # hil/experiment: running darwin-sim and darwin-walk as a pair and judging the run from its logs

@@ -2,10 +2,12 @@
 //
 //   dxl --port PATH [--baud N] [--json] [--timeout-ms X] [--retries N] COMMAND ...
 //
-// tap / decode / replay (bus recordings) live in recording_commands.cpp.
+// tap / decode / replay (bus recordings) live in recording_commands.cpp, imu-calibrate in
+// imu_calibrate_command.cpp (its measurement in imu_calibration.cpp).
 //
 // Exit codes: 0 success, 1 bus/device failure (timeout, corrupt reply, status error on a write),
-// 2 bad arguments, 3 the port could not be opened or vanished, 130 interrupted (Ctrl-C / SIGTERM).
+// 2 bad arguments, 3 the port could not be opened or vanished, 4 imu-calibrate could not use what it
+// measured, 130 interrupted (Ctrl-C / SIGTERM).
 // On failure exactly one line goes to stderr: "dxl: error: ...".
 #include <signal.h>
 #include <time.h>
@@ -524,8 +526,26 @@ int main(int argc, char** argv) {
   replay->add_option("--max-differences", replay_args.max_differences, "stop after N differences (0 = never)")
       ->check(CLI::Range(0L, 1'000'000'000L));
 
+  ImuCalibrateArgs imu_args;
+  std::string imu_clock = "realtime";
+  auto* imu_cal = app.add_subcommand("imu-calibrate", "guided IMU calibration: gyro dps/count from two turns, accelerometer "
+                                                      "zero and counts per g from six poses; writes darwin-walk config keys");
+  imu_cal->add_flag("--scripted", imu_args.scripted, "no prompts: each step starts when the robot moves (darwin-sim's "
+                                                     "assets/scenarios/imu-calibration.yaml)");
+  imu_cal->add_option("--angle-deg", imu_args.angle_deg, "the known angle of each of the two turns")->check(CLI::Range(1.0, 3600.0));
+  imu_cal->add_option("--out,-o", imu_args.out, "write the YAML here (temporary file, then renamed); default: print it");
+  imu_cal->add_option("--samples", imu_args.samples, "also write every sample read as CSV (t, GYRO_X..ACCEL_Z), even "
+                                                     "when the calibration fails");
+  imu_cal->add_option("--clock", imu_clock, "realtime: sample every --period-ms by the clock; lockstep: as fast as the "
+                                            "replies come, sample k at k * period (darwin-sim --clock lockstep)")
+      ->check(CLI::IsMember({"realtime", "lockstep"}));
+  imu_cal->add_option("--period-ms", imu_args.period_ms, "sample period (lockstep: darwin-sim's --period)")->check(CLI::Range(1.0, 100.0));
+  imu_cal->add_option("--still-s", imu_args.still_s, "a still window this long gives each pose")->check(CLI::Range(0.2, 10.0));
+  imu_cal->add_option("--timeout-s", imu_args.timeout_s, "longest wait for motion or stillness in a step")->check(CLI::Range(1.0, 600.0));
+
   try {
     app.parse(argc, argv);
+    imu_args.lockstep = imu_clock == "lockstep";
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
@@ -542,7 +562,7 @@ int main(int argc, char** argv) {
           continue;
         }
         std::cerr << "dxl: error: unknown command '" << a
-                  << "' (commands: scan ping read write dump power torque monitor tap decode replay; see dxl --help)\n";
+                  << "' (commands: scan ping read write dump power torque monitor tap decode replay imu-calibrate; see dxl --help)\n";
         return kUsage;
       }
     }
@@ -561,6 +581,7 @@ int main(int argc, char** argv) {
     const PortSettings port{g.port, g.baud, g.fix_latency};
     if (*tap) return cmd_tap(port, tap_args);
     if (*replay) return cmd_replay(port, replay_args);
+    if (*imu_cal) return cmd_imu_calibrate(port, imu_args, g.json, g.timeout_ms, g.retries);
 
     std::uint8_t id = 0, address = 0, length = 0;
     std::vector<std::uint8_t> bytes;

@@ -7,7 +7,9 @@
 
 namespace dxl_tool {
 
-enum Exit : int { kOk = 0, kBusFailure = 1, kUsage = 2, kPort = 3, kInterrupted = 130 };
+// kCalibration: imu-calibrate measured something it cannot use (robot not still, turn too small,
+// saturated, wrong pose); nothing was written.
+enum Exit : int { kOk = 0, kBusFailure = 1, kUsage = 2, kPort = 3, kCalibration = 4, kInterrupted = 130 };
 
 // Thrown up to main, which prints "dxl: error: <message>" and exits with `code`.
 struct Failure {
@@ -41,5 +43,19 @@ struct ReplayArgs {
   long max_differences = 0;
 };
 int cmd_replay(const PortSettings& port, const ReplayArgs& args);
+
+// dxl imu-calibrate (imu_calibrate_command.cpp).
+struct ImuCalibrateArgs {
+  bool scripted = false;
+  double angle_deg = 360.0;
+  std::string out;            // YAML for darwin-walk --config; empty = print only
+  std::string samples;        // every sample as CSV (also after a failure); empty = none
+  bool lockstep = false;      // --clock lockstep: sample k is at k * period (darwin-sim --clock lockstep)
+  double period_ms = 10.0;
+  double still_s = 1.0;
+  double timeout_s = 20.0;
+};
+int cmd_imu_calibrate(const PortSettings& port, const ImuCalibrateArgs& args, bool json, double timeout_margin_ms,
+                      int retries);
 
 }  // namespace dxl_tool
