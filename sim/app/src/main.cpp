@@ -168,6 +168,9 @@ int run(const SimOptions& opt) {
     std::cerr << "darwin-sim: physics: " << ode_plant->step_count() << " steps, "
               << 1e6 * ode_plant->physics_wall_s() / static_cast<double>(ode_plant->step_count()) << " us per step\n";
 #endif
+  std::uint64_t outside = 0;
+  for (int id = 1; id <= 20; ++id) outside += bus->servo(id).goals_outside_limits();
+  std::cerr << "darwin-sim: goals outside the servos' CW/CCW limits: " << outside << "\n";
   if (span.periods > 0)
     std::cerr << "darwin-sim: lockstep: " << span.periods << " periods, " << 1e6 * span.wall_s / static_cast<double>(span.periods)
               << " us wall per period (first to last BULK_READ)\n";

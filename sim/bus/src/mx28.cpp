@@ -101,6 +101,7 @@ std::uint8_t Mx28::before_store(std::uint8_t address, std::span<std::uint8_t> da
   const bool wheel = cw == 0 && ccw == 0;
   if (!wheel && (goal < cw || goal > ccw)) {
     err = p::error_bit::kAngleLimit;
+    ++goals_outside_limits_;
     goal = std::clamp(goal, cw, ccw);
     for (std::uint8_t a = mx::kGoalPosition; a < mx::kGoalPosition + 2; ++a)
       if (a >= address && a < address + data.size())

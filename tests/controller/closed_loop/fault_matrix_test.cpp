@@ -30,7 +30,7 @@ using namespace std::chrono_literals;
 
 struct FaultRun {
   int exit_code = -1;
-  std::string out, err;
+  std::string out, err, sim_err;
   Table truth, controller;
   double exit_after_s = NAN;  // wall time from the mid-run action to darwin-walk's exit
 };
@@ -63,6 +63,11 @@ FaultRun run_with_fault(double seconds, const std::vector<std::string>& sim_extr
     }
     run.out = walk.stdout_text();
     run.err = walk.stderr_text();
+    if (sim.process().running()) {
+      sim.process().signal(SIGTERM);
+      sim.process().wait(10s);
+    }
+    run.sim_err = sim.process().stderr_text();
   }
   run.truth = read_csv(truth_path);
   run.controller = read_csv(ctl_path);
@@ -71,6 +76,14 @@ FaultRun run_with_fault(double seconds, const std::vector<std::string>& sim_extr
 }
 
 bool one_line(const std::string& s) { return !s.empty() && s.find('\n') == s.size() - 1; }
+
+// darwin-sim's count of GOAL_POSITION writes outside the servos' CW/CCW limits (its exit summary);
+// -1 if the line is missing.
+long goals_outside_limits(const std::string& sim_err) {
+  const std::string key = "goals outside the servos' CW/CCW limits: ";
+  const auto at = sim_err.find(key);
+  return at == std::string::npos ? -1 : std::stol(sim_err.substr(at + key.size()));
+}
 
 // Standing at the end of the ground truth: both feet loaded, the trunk still over the last 0.2 s.
 bool standing_at_end(const Table& truth) {
@@ -112,6 +125,7 @@ TEST_P(WalksThrough, SixtySecondsForwardWithoutFalling) {
   EXPECT_TRUE(standing_at_end(r.truth));
   // The faults were there: the summary counts periods with a device missing.
   EXPECT_EQ(r.out.find(" 0 periods with a device missing"), std::string::npos) << r.out;
+  EXPECT_EQ(goals_outside_limits(r.sim_err), 0) << r.sim_err;
 }
 
 INSTANTIATE_TEST_SUITE_P(FaultMatrix, WalksThrough,
@@ -126,6 +140,7 @@ TEST(FaultMatrix, ServoOverloadOnAKneeMidWalkStopsTheWalkAndStandsWithExitFour) 
   // Sim time 5 s = controller t_run 5 s (t_run counts from the first bus period, as the sim's clock).
   const auto r = run_with_fault(20, {"--servo-error", "13:overload@5+0.5"});
   print("knee overload", r);
+  EXPECT_EQ(goals_outside_limits(r.sim_err), 0) << r.sim_err;
   EXPECT_EQ(r.exit_code, 4);
   EXPECT_TRUE(one_line(r.err)) << r.err;
   EXPECT_NE(r.err.find("servo 13 (R_KNEE) reports overload"), std::string::npos) << r.err;
@@ -138,6 +153,7 @@ TEST(FaultMatrix, ServoOverloadOnAKneeMidWalkStopsTheWalkAndStandsWithExitFour) 
 TEST(FaultMatrix, DxlPowerCutMidWalkStopsCommandingAtOnceWithExitFour) {
   const auto r = run_with_fault(20, {"--power-cut", "6"});
   print("power cut", r);
+  EXPECT_EQ(goals_outside_limits(r.sim_err), 0) << r.sim_err;
   EXPECT_EQ(r.exit_code, 4);
   EXPECT_TRUE(one_line(r.err)) << r.err;
   EXPECT_NE(r.err.find("DXL power lost"), std::string::npos) << r.err;
@@ -158,6 +174,7 @@ TEST(FaultMatrix, RepliesLaterThanTheTimeoutStopTheWalkAndStandWithExitSix) {
       },
       1500ms);
   print("late replies", r);
+  EXPECT_EQ(goals_outside_limits(r.sim_err), 0) << r.sim_err;
   EXPECT_EQ(r.exit_code, 6);
   EXPECT_TRUE(one_line(r.err)) << r.err;
   EXPECT_NE(r.err.find("bus failing: 10 periods in a row without any reply"), std::string::npos) << r.err;
@@ -182,6 +199,22 @@ TEST(FaultMatrix, SimulatorKilledMidWalkEndsTheRunAtOnceWithExitSix) {
   EXPECT_TRUE(one_line(r.err)) << r.err;
   EXPECT_NE(r.err.find("lost the robot"), std::string::npos) << r.err;
   EXPECT_LT(r.exit_after_s, 0.5) << "seen at the next read, then nothing more to do";
+}
+
+TEST(FaultMatrix, TheSimulatorCountsAGoalOutsideTheLimits) {
+  // The check above can fail: one WRITE of GOAL_POSITION 0 to servo 13 (R_KNEE; the ODE robot's
+  // servos have the DARwIn-OP's CW/CCW limits, well inside 0..4095).
+  SimProcess sim({"--plant", "ode", "--clock", "lockstep"}, false);
+  {
+    darwin::sim::apptest::RawPort port(sim.link());
+    port.write_hex("FF FF C8 04 03 18 01 17");     // DXL power on
+    std::this_thread::sleep_for(100ms);
+    port.write_hex("FF FF 0D 05 03 1E 00 00 CC");  // ID 13 WRITE 30 = 0x0000
+    std::this_thread::sleep_for(200ms);
+  }
+  sim.process().signal(SIGTERM);
+  sim.process().wait(10s);
+  EXPECT_EQ(goals_outside_limits(sim.process().stderr_text()), 1) << sim.process().stderr_text();
 }
 
 TEST(FaultMatrix, PtyHangUpEndsTheRunWithExitSixAndAReopenedPortWalksAgain) {

@@ -61,6 +61,11 @@ class Mx28 final : public DxlFirmware {
   // position) and torque, as if the host had written them. Needs the rail on.
   void start_holding(std::optional<std::uint16_t> goal, bool torque_on);
 
+ public:
+  // GOAL_POSITION writes outside [CW, CCW] (clamped, angle-limit error bit) since start-up: a
+  // controller should never send one.
+  std::uint64_t goals_outside_limits() const { return goals_outside_limits_; }
+
  protected:
   std::uint8_t condition_bits() const override { return conditions_; }
   std::uint8_t before_store(std::uint8_t address, std::span<std::uint8_t> data) override;
@@ -77,6 +82,7 @@ class Mx28 final : public DxlFirmware {
   Mx28Options mx_options_;
   std::uint8_t injected_ = 0;
   std::uint8_t conditions_ = 0;
+  std::uint64_t goals_outside_limits_ = 0;
   ServoCommand command_{};
 };
 
