@@ -115,6 +115,11 @@ fuzzy:
 imu:
   gyro_dps_per_count: 0.448   # UNCONFIRMED: 0.448 (CM730 fw), 0.896, or 3.125 (Webots/Bold)
   accel_z_sign: 1             # UNCONFIRMED on hardware: +1 reads ~640 upright
+  # Per unit: `dxl imu-calibrate` measures these (and the two keys above) and writes them; CM730
+  # channel order X, Y, Z. The defaults are the firmware's nominal encoding (docs/dynamixel-cm730-mx28.md §3.2).
+  gyro_zero_counts: [512, 512, 512]     # at rest
+  accel_zero_counts: [512, 512, 512]    # at 0 g
+  accel_counts_per_g: [128, 128, 128]   # LIS331DLH at +-4 g
 
 startup:
   move_time: 2.0        # glide from the present pose to the standing pose (s)

@@ -277,7 +277,23 @@ std::string load_walk_config(const std::string& path, WalkConfig& c) {
                         {"min_total_newton", num(c.fsr.min_total_newton)}});
        }},
       {"imu", [&](const YAML::Node& n, const std::string& k) {
-         section(n, k, {{"gyro_dps_per_count", num(c.imu.gyro.dps_per_count)},
+         // Three numbers (CM730 channels X, Y, Z) in [lo, hi].
+         auto counts3 = [](std::array<double, 3>& dst, double lo, double hi) {
+           return [&dst, lo, hi](const YAML::Node& v, const std::string& kk) {
+             if (!v.IsSequence() || v.size() != 3) throw ConfigError{kk + ": expected [x, y, z] (counts)" + where(v)};
+             for (std::size_t i = 0; i < 3; ++i) {
+               const double x = number(v[i], kk);
+               if (!(x >= lo && x <= hi))
+                 throw ConfigError{kk + "[" + std::to_string(i) + "]: must be in [" + std::to_string(static_cast<int>(lo)) + ", " +
+                                   std::to_string(static_cast<int>(hi)) + "]" + where(v[i])};
+               dst[i] = x;
+             }
+           };
+         };
+         section(n, k, {{"gyro_zero_counts", counts3(c.imu.gyro_zero, 0, 1023)},
+                        {"accel_zero_counts", counts3(c.imu.accel_zero, 0, 1023)},
+                        {"accel_counts_per_g", counts3(c.imu.accel_counts_per_g, 1, 1023)},
+                        {"gyro_dps_per_count", num(c.imu.gyro.dps_per_count)},
                         {"accel_z_sign", [&](const YAML::Node& v, const std::string& kk) {
                            const double s = number(v, kk);
                            if (s != 1 && s != -1) throw ConfigError{kk + ": +1 or -1" + where(v)};

@@ -447,11 +447,10 @@ std::string result_yaml(const Result& r, const std::string& header) {
     << " counts*s (each turn alone: " << fmt("%.4f", r.ccw_dps_per_count) << ", " << fmt("%.4f", r.cw_dps_per_count) << ")\n";
   y << "  accel_z_sign: " << r.accel_z_sign << "   # ACCEL_Z " << fmt("%.1f", r.poses.front().second.mean[kAz])
     << " upright\n";
-  y << "# Measured, but darwin-walk has no key for them yet (it takes 512 as every zero and 128 counts per g):\n";
-  y << "#  gyro_zero_counts: " << vec_text(r.gyro_zero, "%.2f") << "   # GYRO_X, GYRO_Y, GYRO_Z at rest (noise sd "
+  y << "  gyro_zero_counts: " << vec_text(r.gyro_zero, "%.2f") << "   # GYRO_X, GYRO_Y, GYRO_Z at rest (noise sd "
     << vec_text(r.gyro_zero_sd, "%.2f") << ")\n";
-  y << "#  accel_zero_counts: " << vec_text(r.accel_zero, "%.2f") << "   # ACCEL_X, ACCEL_Y, ACCEL_Z at 0 g\n";
-  y << "#  accel_counts_per_g: " << vec_text(r.accel_counts_per_g, "%.2f") << "\n";
+  y << "  accel_zero_counts: " << vec_text(r.accel_zero, "%.2f") << "   # ACCEL_X, ACCEL_Y, ACCEL_Z at 0 g\n";
+  y << "  accel_counts_per_g: " << vec_text(r.accel_counts_per_g, "%.2f") << "\n";
   return y.str();
 }
 

@@ -132,7 +132,7 @@ TEST(DxlImuCalibrate, RecoversTheOlderGyroScaleAndANon512AccelZero) {
   const std::string y = slurp(out);
   EXPECT_NE(y.find("\nimu:\n  gyro_dps_per_count: 0.89"), std::string::npos) << y;
   EXPECT_NE(y.find("\n  accel_z_sign: 1"), std::string::npos) << y;
-  EXPECT_NE(y.find("\n#  accel_zero_counts: ["), std::string::npos) << y;
+  EXPECT_NE(y.find("\n  accel_zero_counts: ["), std::string::npos) << y;
   for (const auto& e : fs::directory_iterator(sim.dir())) EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
   if (std::string(DARWIN_WALK_EXE).size()) {  // darwin-walk reads it as its --config
     const ProcessResult w = run_process({DARWIN_WALK_EXE, "--config", out, "--print-gains"}, 60s);

@@ -167,7 +167,7 @@ TEST(ImuCalibration, ScriptedRecoversTheScaleAndEveryZero) {
   const std::string y = imu::result_yaml(r, "test");
   EXPECT_NE(y.find("imu:\n  gyro_dps_per_count: 0.89"), std::string::npos) << y;
   EXPECT_NE(y.find("\n  accel_z_sign: 1"), std::string::npos) << y;
-  EXPECT_NE(y.find("\n#  accel_zero_counts: [51"), std::string::npos) << y;
+  EXPECT_NE(y.find("\n  accel_zero_counts: [51"), std::string::npos) << y;
   EXPECT_NE(imu::result_json(r, "x.yaml").find("\"gyro_dps_per_count\":0.89"), std::string::npos);
 }
 

@@ -127,3 +127,29 @@ TEST(Units, BaudAndVoltage) {
   EXPECT_EQ(volts_to_tenths(12.04), 120);
   EXPECT_DOUBLE_EQ(tenths_to_volts(121), 12.1);
 }
+TEST(Units, ImuZerosAndScalesOfAUnitAreUsedBothWays) {
+  ImuConvention unit;
+  unit.gyro_zero = {511.6, 512.3, 512.4};
+  unit.accel_zero = {517, 509, 514};
+  unit.accel_counts_per_g = {126, 130, 127};
+  // At rest and upright this unit reads its zeros and zero + 1 g on Z.
+  BodyVector f, w;
+  Cm730ImuCounts rest;
+  rest.accel_x = 517, rest.accel_y = 509, rest.accel_z = 514 + 127;
+  rest.gyro_x = 512, rest.gyro_y = 512, rest.gyro_z = 512;
+  cm730_counts_to_body(rest, f, w, unit);
+  EXPECT_NEAR(f.x, 0, 1e-12);
+  EXPECT_NEAR(f.y, 0, 1e-12);
+  EXPECT_NEAR(f.z, kStandardGravity, 1e-12);
+  EXPECT_NEAR(w.z, -0.4 * 0.448 * std::numbers::pi / 180, 1e-12);  // 512 - 512.4 counts
+  // With the nominal convention the same bytes read as a tilt: what calibration removes.
+  cm730_counts_to_body(rest, f, w, ImuConvention{});
+  EXPECT_GT(std::abs(f.x) + std::abs(f.y), 0.5);
+  // Encoding with the unit's convention inverts its decoding (to the count).
+  const auto c = body_to_cm730_counts({1.0, -2.0, 9.0}, {0.3, -0.2, 0.1}, unit);
+  cm730_counts_to_body(c, f, w, unit);
+  EXPECT_NEAR(f.x, 1.0, kStandardGravity / 126);
+  EXPECT_NEAR(f.y, -2.0, kStandardGravity / 126);
+  EXPECT_NEAR(w.x, 0.3, 0.448 * std::numbers::pi / 180);
+}
+

@@ -79,6 +79,11 @@ std::vector<std::pair<std::string, double>> flatten(const WalkConfig& c) {
   for (int i = 0; i < 20; ++i) add("upper_body." + std::to_string(i + 1), c.upper_body_pose_rad[i]);
   add("imu.gyro_dps_per_count", c.imu.gyro.dps_per_count);
   add("imu.accel_z_sign", c.imu.accel_z_sign);
+  for (int i = 0; i < 3; ++i) {
+    add("imu.gyro_zero_counts." + std::to_string(i), c.imu.gyro_zero[i]);
+    add("imu.accel_zero_counts." + std::to_string(i), c.imu.accel_zero[i]);
+    add("imu.accel_counts_per_g." + std::to_string(i), c.imu.accel_counts_per_g[i]);
+  }
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 2; ++j) {
       add("fsr.left." + std::to_string(i) + "." + std::to_string(j), c.fsr.left_cells[i][j]);

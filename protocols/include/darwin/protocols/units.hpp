@@ -7,6 +7,7 @@
 // other (0.12 % off, truncating); the *_robotis functions reproduce that where bit-exact
 // compatibility with the framework's motion files and limit tables matters (dynamixel-cm730-mx28.md §4.1).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
@@ -108,6 +109,11 @@ inline std::uint16_t rad_per_s_to_gyro_counts(double w, GyroScale s = {}) {
 struct ImuConvention {
   GyroScale gyro{};
   int accel_z_sign = +1;  // +1: ~640 counts when upright (Webots); set -1 if a real unit reads ~384
+  // Per unit (dxl imu-calibrate measures them), in CM730 channel order X, Y, Z: the counts at zero
+  // rate / zero g, and the accelerometer's counts per g (a magnitude; the Z sign is accel_z_sign).
+  std::array<double, 3> gyro_zero{kImuCenter, kImuCenter, kImuCenter};
+  std::array<double, 3> accel_zero{kImuCenter, kImuCenter, kImuCenter};
+  std::array<double, 3> accel_counts_per_g{kAccelCountsPerG, kAccelCountsPerG, kAccelCountsPerG};
 };
 struct BodyVector {
   double x = 0, y = 0, z = 0;
@@ -116,23 +122,34 @@ struct Cm730ImuCounts {
   std::uint16_t gyro_x = kImuCenter, gyro_y = kImuCenter, gyro_z = kImuCenter;
   std::uint16_t accel_x = kImuCenter, accel_y = kImuCenter, accel_z = kImuCenter;
 };
+namespace detail {
+inline std::uint16_t to_count(double zero, double counts) {
+  return static_cast<std::uint16_t>(std::clamp<long>(std::lround(zero + counts), 0, kImuMaxCount));
+}
+}  // namespace detail
 inline Cm730ImuCounts body_to_cm730_counts(const BodyVector& specific_force, const BodyVector& rate,
                                            const ImuConvention& conv = {}) {
   Cm730ImuCounts c;
-  c.accel_x = mps2_to_accel_counts(-specific_force.y);
-  c.accel_y = mps2_to_accel_counts(specific_force.x);
-  c.accel_z = mps2_to_accel_counts(conv.accel_z_sign * specific_force.z);
-  c.gyro_x = rad_per_s_to_gyro_counts(-rate.x, conv.gyro);
-  c.gyro_y = rad_per_s_to_gyro_counts(-rate.y, conv.gyro);
-  c.gyro_z = rad_per_s_to_gyro_counts(rate.z, conv.gyro);
+  const auto& z = conv.accel_zero;
+  const auto& k = conv.accel_counts_per_g;
+  c.accel_x = detail::to_count(z[0], -specific_force.y / kStandardGravity * k[0]);
+  c.accel_y = detail::to_count(z[1], specific_force.x / kStandardGravity * k[1]);
+  c.accel_z = detail::to_count(z[2], conv.accel_z_sign * specific_force.z / kStandardGravity * k[2]);
+  const double per_rad = 180.0 / std::numbers::pi / conv.gyro.dps_per_count;
+  c.gyro_x = detail::to_count(conv.gyro_zero[0], -rate.x * per_rad);
+  c.gyro_y = detail::to_count(conv.gyro_zero[1], -rate.y * per_rad);
+  c.gyro_z = detail::to_count(conv.gyro_zero[2], rate.z * per_rad);
   return c;
 }
 inline void cm730_counts_to_body(const Cm730ImuCounts& c, BodyVector& specific_force, BodyVector& rate,
                                  const ImuConvention& conv = {}) {
-  specific_force = {accel_counts_to_mps2(c.accel_y), -accel_counts_to_mps2(c.accel_x),
-                    conv.accel_z_sign * accel_counts_to_mps2(c.accel_z)};
-  rate = {-gyro_counts_to_rad_per_s(c.gyro_x, conv.gyro), -gyro_counts_to_rad_per_s(c.gyro_y, conv.gyro),
-          gyro_counts_to_rad_per_s(c.gyro_z, conv.gyro)};
+  const auto& z = conv.accel_zero;
+  const auto& k = conv.accel_counts_per_g;
+  auto accel = [&](std::uint16_t count, int i) { return (count - z[i]) / k[i] * kStandardGravity; };
+  specific_force = {accel(c.accel_y, 1), -accel(c.accel_x, 0), conv.accel_z_sign * accel(c.accel_z, 2)};
+  const double rad_per_count = conv.gyro.dps_per_count * std::numbers::pi / 180.0;
+  rate = {-(c.gyro_x - conv.gyro_zero[0]) * rad_per_count, -(c.gyro_y - conv.gyro_zero[1]) * rad_per_count,
+          (c.gyro_z - conv.gyro_zero[2]) * rad_per_count};
 }
 
 // ---- FSR boards (§7) ---------------------------------------------------------------------------
