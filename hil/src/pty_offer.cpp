@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <stdlib.h>
+#include <sys/inotify.h>
 #include <sys/stat.h>
 #include <termios.h>
 #include <unistd.h>
@@ -162,6 +163,12 @@ PtyOffer::OpenResult PtyOffer::open(const std::string& link_path) {
     return out;
   }
   p->linked_ = true;
+  // Client arrival without polling: every open() of the slave queues an event here.
+  p->inotify_ = ::inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
+  if (p->inotify_ >= 0 && ::inotify_add_watch(p->inotify_, p->slave_.c_str(), IN_OPEN) < 0) {
+    ::close(p->inotify_);
+    p->inotify_ = -1;
+  }
   out.offer = std::move(p);
   out.status = LinkResult::success();
   return out;
@@ -169,7 +176,15 @@ PtyOffer::OpenResult PtyOffer::open(const std::string& link_path) {
 
 PtyOffer::~PtyOffer() {
   remove_link();
+  if (inotify_ >= 0) ::close(inotify_);
   if (master_ >= 0) ::close(master_);
+}
+
+void PtyOffer::drain_open_events() const {
+  if (inotify_ < 0) return;
+  alignas(inotify_event) char buf[4096];
+  while (::read(inotify_, buf, sizeof buf) > 0) {
+  }
 }
 
 void PtyOffer::remove_link() {

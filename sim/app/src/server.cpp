@@ -17,7 +17,8 @@ using namespace std::chrono_literals;
 
 namespace {
 constexpr std::size_t kBacklogLimit = 1 << 20;  // replies nobody reads are dropped beyond this
-constexpr auto kClientPoll = 5ms;
+constexpr auto kClientPoll = 5ms;          // without inotify
+constexpr auto kClientPollFallback = 50ms; // with it: only a safety net
 }  // namespace
 
 Server::Server(asio::io_context& io, Bus& bus, int fd, hil::PtyOffer* pty, const SimOptions& options,
@@ -229,9 +230,19 @@ void Server::client_gone() {
 }
 
 void Server::poll_for_client() {
-  poll_timer_.expires_after(kClientPoll);
-  poll_timer_.async_wait([this](const boost::system::error_code& ec) {
-    if (ec || stopped_) return;
+  // Wait for the next open() of the slave (inotify), with a slow timer as a fallback (no inotify, or
+  // an open that raced the check below).
+  if (!open_events_ && pty_->open_events_fd() >= 0) {
+    const int fd = ::dup(pty_->open_events_fd());
+    if (fd >= 0) open_events_.emplace(io_, fd);
+  }
+  // One wait at a time: a handler of an older wait (already queued when it was cancelled) is ignored.
+  const unsigned generation = ++client_wait_;
+  auto check = [this, generation](const boost::system::error_code& ec) {
+    if (ec || stopped_ || connected_ || generation != client_wait_) return;
+    poll_timer_.cancel();
+    if (open_events_) open_events_->cancel();
+    pty_->drain_open_events();
     if (pty_->hung_up()) {
       // Bytes a short-lived client left behind still reach the bus (their replies are dropped).
       for (;;) {
@@ -245,7 +256,15 @@ void Server::poll_for_client() {
     connected_ = true;
     if (options_.verbose) std::cerr << "darwin-sim: client opened " << pty_->slave_path() << "\n";
     start_read();
+  };
+  poll_timer_.expires_after(open_events_ ? kClientPollFallback : kClientPoll);
+  poll_timer_.async_wait([check](const boost::system::error_code& ec) {
+    if (ec != boost::asio::error::operation_aborted) check({});
   });
+  if (open_events_)
+    open_events_->async_wait(boost::asio::posix::descriptor::wait_read, [check](const boost::system::error_code& ec) {
+      if (ec != boost::asio::error::operation_aborted) check({});
+    });
 }
 
 void Server::plant_tick() {

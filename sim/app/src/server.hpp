@@ -66,6 +66,9 @@ class Server {
   std::function<std::optional<int>()> on_plant_step_;
   boost::asio::posix::stream_descriptor sd_;
   boost::asio::steady_timer reply_timer_, poll_timer_, plant_timer_;
+  // The pty's open events (PtyOffer::open_events_fd): a new client is seen at once, not at the next poll.
+  std::optional<boost::asio::posix::stream_descriptor> open_events_;
+  unsigned client_wait_ = 0;
   boost::asio::signal_set signals_;
 
   bool connected_ = true;

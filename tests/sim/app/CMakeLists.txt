@@ -1,6 +1,6 @@
 # Conformance tests of the real darwin-sim process over a pty (hil BusMaster / raw fd), the dxl tool
 # against it, and the pty latency benchmark (bench_sim_bus, not a ctest test).
-add_executable(test_sim_app conformance_test.cpp dxl_tool_test.cpp physics_over_bus_test.cpp bus_tap_test.cpp)
+add_executable(test_sim_app conformance_test.cpp dxl_tool_test.cpp physics_over_bus_test.cpp bus_tap_test.cpp first_reply_test.cpp)
 target_link_libraries(test_sim_app PRIVATE darwin_hil darwin_protocols GTest::gtest_main Threads::Threads)
 target_compile_definitions(test_sim_app PRIVATE DARWIN_SIM_EXE="$<TARGET_FILE:darwin-sim>"
                                                DARWIN_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")

@@ -33,6 +33,11 @@ class PtyOffer {
   void remove_link();
   // True while no process has the slave open.
   bool hung_up() const;
+  // An inotify descriptor (non-blocking) that becomes readable when any process opens the slave, so a
+  // server can wait for a client without polling; -1 if inotify is unavailable (then poll hung_up()).
+  // Drain it with drain_open_events() before checking hung_up().
+  int open_events_fd() const { return inotify_; }
+  void drain_open_events() const;
   // Discards bytes written to the slave side that nobody read (called when a client leaves).
   void discard_unread_output();
   // The master as a ByteLink (nominal baud). While no client has the slave open, reads and writes
@@ -45,6 +50,7 @@ class PtyOffer {
   std::string link_;
   std::string slave_;
   int master_ = -1;
+  int inotify_ = -1;
   bool linked_ = false;
   std::unique_ptr<MasterLink> link_impl_;
 };
