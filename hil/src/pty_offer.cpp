@@ -158,17 +158,18 @@ PtyOffer::OpenResult PtyOffer::open(const std::string& link_path) {
   ::cfsetospeed(&t, B1000000);
   ::tcsetattr(s, TCSANOW, &t);
   ::close(s);
-  if (::symlink(p->slave_.c_str(), link_path.c_str()) != 0) {
-    out.status = refuse(link_path, "cannot create the symlink: " + errno_text(errno), errno);
-    return out;
-  }
-  p->linked_ = true;
-  // Client arrival without polling: every open() of the slave queues an event here.
+  // Client arrival without polling: every open() of the slave queues an event here. Watched before
+  // the symlink exists, so no client can open it unseen.
   p->inotify_ = ::inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
   if (p->inotify_ >= 0 && ::inotify_add_watch(p->inotify_, p->slave_.c_str(), IN_OPEN) < 0) {
     ::close(p->inotify_);
     p->inotify_ = -1;
   }
+  if (::symlink(p->slave_.c_str(), link_path.c_str()) != 0) {
+    out.status = refuse(link_path, "cannot create the symlink: " + errno_text(errno), errno);
+    return out;
+  }
+  p->linked_ = true;
   out.offer = std::move(p);
   out.status = LinkResult::success();
   return out;

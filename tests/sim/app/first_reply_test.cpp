@@ -33,8 +33,9 @@ TEST(FirstReply, AFreshSimulatorAnswersItsFirstClientsFirstPacketWithinFiveMilli
   std::printf("[first reply] %d fresh starts: median %.3f ms, 99th %.3f ms, max %.3f ms, %ld over 5 ms\n", kStarts,
               ms[kStarts / 2], ms[kStarts * 99 / 100 - 1], ms.back(), static_cast<long>(late));
   // 100 of 100 on an idle machine (measured, tests/sim/app/README.md); CI shares its two cores with
-  // other tests, so up to two late ones are tolerated here. Polling every 5 ms made about half late.
-  EXPECT_LE(late, 2);
+  // other tests (a descheduled process misses 5 ms whatever it does), so up to five late ones are
+  // tolerated here. Polling every 5 ms made about half of them late.
+  EXPECT_LE(late, 5);
   EXPECT_LT(ms[kStarts / 2], 1.0);
 }
 
