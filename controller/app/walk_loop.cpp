@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "darwin/controller/body_mass.hpp"
+#include "darwin/controller/capture_point.hpp"
 #include "fsr_zmp.hpp"
 
 namespace darwin::controller::app {
@@ -89,6 +90,7 @@ WalkLoop::WalkLoop(const WalkConfig& cfg, WalkingPatternGenerator generator, Fuz
                    AttitudeFilter trunk, StateEstimator estimator, const TickOutput& standing)
     : config_(cfg),
       mode_(cfg.balance_mode),
+      omega_(lipm_omega(cfg.generator.preview.model.com_height, cfg.generator.preview.model.gravity)),
       compliance_(cfg.compliance_params()),
       generator_(std::move(generator)),
       supervisor_(std::move(supervisor)),
@@ -126,6 +128,9 @@ std::vector<std::string> WalkLoop::log_columns() {
   // 4 fault) and balance mode (0 preview, 1 gyro, 2 fuzzy, 3 lqr) for this tick, the CM730 BUTTON and
   // LED registers as read back in this period's BULK_READ (before this tick's LED write, if any).
   for (const char* c : {"panel_state", "balance_mode", "buttons", "led_panel", "led_head", "led_eye"}) columns.push_back(c);
+  // Capture points (core/capture_point.hpp), walk frame: of the state estimate (zeros while it is not
+  // valid) and of the plan's COM state.
+  for (const char* c : {"cp_est_x", "cp_est_y", "cp_ref_x", "cp_ref_y"}) columns.push_back(c);
   return columns;
 }
 
@@ -279,6 +284,9 @@ void WalkLoop::fill_row(double t, double t_run, const WalkCommand& command, cons
   const io::Indicators& leds = state.indicators;
   row_.insert(row_.end(), {static_cast<double>(panel.state()), static_cast<double>(mode_), static_cast<double>(state.buttons),
                            static_cast<double>(leds.panel), static_cast<double>(leds.head), static_cast<double>(leds.eye)});
+  const Eigen::Vector2d cp_est = est ? capture_point(e.com.head<2>(), e.com_velocity.head<2>(), omega_) : Eigen::Vector2d::Zero();
+  const Eigen::Vector2d cp_ref = capture_point(out.com.head<2>(), out.com_velocity.head<2>(), omega_);
+  row_.insert(row_.end(), {cp_est.x(), cp_est.y(), cp_ref.x(), cp_ref.y()});
   row_pending_ = true;
 }
 

@@ -148,6 +148,7 @@ class WalkLoop {
 
   WalkConfig config_;
   BalanceMode mode_;  // the balance mode in use (config_.balance_mode, then MODE presses)
+  double omega_;      // sqrt(g / z_c) of the preview model, for the logged capture points
   ComplianceParams compliance_;
   WalkingPatternGenerator generator_;
   FuzzySupervisor supervisor_;

@@ -5,6 +5,7 @@ add_library(darwin_controller_core
   src/cart_table.cpp
   src/preview_control.cpp
   src/lipm.cpp
+  src/capture_point.cpp
   src/footstep_planner.cpp
   src/zmp_reference.cpp
   src/swing_trajectory.cpp

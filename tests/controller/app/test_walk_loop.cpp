@@ -325,6 +325,15 @@ TEST(WalkLoop, LogHasOneRowPerWalkingTickAndTheStateEstimateInEveryMode) {
                                        row[column("com_est_y")] - row[column("com_ref_y")]));
   EXPECT_GT(rows.back()[column("com_est_x")], 0.1);
   EXPECT_LT(worst, 0.03);
+  // The plan's capture point leads its COM by the COM velocity / omega (y sways, x advances), and the
+  // two coincide once it stands still at the end.
+  const double omega = std::sqrt(f.config.generator.preview.model.gravity / f.config.generator.preview.model.com_height);
+  double lead = 0;
+  for (const auto& row : rows)
+    lead = std::max(lead, std::abs(row[column("cp_ref_y")] - row[column("com_ref_y")]));
+  EXPECT_GT(lead, 0.005);
+  EXPECT_NEAR(rows.back()[column("cp_ref_x")], rows.back()[column("com_ref_x")], 0.002 / omega + 1e-4);
+  EXPECT_NE(rows.back()[column("cp_est_x")], 0.0) << "the estimate's capture point is logged";
   std::filesystem::remove_all(dir);
 }
 
