@@ -6,6 +6,7 @@ add_library(darwin_controller_core
   src/preview_control.cpp
   src/lipm.cpp
   src/capture_point.cpp
+  src/step_adjuster.cpp
   src/footstep_planner.cpp
   src/zmp_reference.cpp
   src/swing_trajectory.cpp

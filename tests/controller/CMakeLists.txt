@@ -5,6 +5,7 @@ if(TARGET darwin_controller_core)
     test_preview_control.cpp
     test_lipm.cpp
     test_capture_point.cpp
+    test_step_adjuster.cpp
     test_leg_kinematics.cpp
     test_footstep_planner.cpp
     test_zmp_swing.cpp

@@ -247,3 +247,33 @@ TEST(FootstepPlanner, SampleTimeline) {
   EXPECT_FALSE(pl.sample(P.plan_ahead - 0.01).beyond_plan);
   EXPECT_TRUE(pl.sample(P.plan_ahead + 10).beyond_plan);
 }
+
+TEST(FootstepPlanner, RetargetMovesALandingInFlightAndTheWalkGoesOnFromThere) {
+  auto pl = make();
+  pl.update(0.0, {0.1, 0, 0, true});
+  // Mid-swing of the second step.
+  const Footstep second = pl.steps()[1];
+  const double now = 0.5 * (second.t_liftoff + second.t_touchdown);
+  pl.update(now, {0.1, 0, 0, true});
+  const std::vector<Footstep> before = pl.steps();
+  const Eigen::Vector2d moved(second.to.x + 0.02, second.to.y + 0.03 * (second.swing == Foot::Left ? 1 : -1));
+  ASSERT_TRUE(pl.retarget(now, second.index, moved));
+  const auto& after = pl.steps();
+  check_plan(pl);
+  std::size_t k = 0;
+  while (after[k].index != second.index) {
+    EXPECT_DOUBLE_EQ(after[k].to.x, before[k].to.x) << "earlier steps stay";
+    ++k;
+  }
+  EXPECT_DOUBLE_EQ(after[k].to.x, moved.x());
+  EXPECT_DOUBLE_EQ(after[k].to.y, moved.y());
+  EXPECT_DOUBLE_EQ(after[k].t_touchdown, second.t_touchdown) << "timing unchanged";
+  // Every later step is the old plan shifted by the same offset (straight walk, no turn).
+  for (std::size_t j = k + 1; j < std::min(after.size(), before.size()); ++j) {
+    EXPECT_NEAR(after[j].to.x - before[j].to.x, 0.02, 1e-12) << j;
+    EXPECT_NEAR(after[j].to.y - before[j].to.y, moved.y() - second.to.y, 1e-12) << j;
+  }
+  // A step that has landed cannot be moved; an unknown index neither.
+  EXPECT_FALSE(pl.retarget(second.t_touchdown + 0.01, second.index, moved));
+  EXPECT_FALSE(pl.retarget(now, 999, moved));
+}

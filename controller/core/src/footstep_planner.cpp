@@ -180,6 +180,11 @@ CommandStatus FootstepPlanner::update(double now, const WalkCommand& cmd_in) {
     replan(now);
   }
 
+  extend(now);
+  return st;
+}
+
+void FootstepPlanner::extend(double now) {
   if (!command_.walk) {
     if (!steps_.empty() && !steps_.back().closing)
       steps_.push_back(next_step(&steps_.back(), 0, true, nullptr));
@@ -191,7 +196,18 @@ CommandStatus FootstepPlanner::update(double now, const WalkCommand& cmd_in) {
     while (steps_.back().t_end < now + params_.plan_ahead)
       steps_.push_back(next_step(&steps_.back(), 0, false, nullptr));
   }
-  return st;
+}
+
+bool FootstepPlanner::retarget(double now, int index, const Eigen::Vector2d& to) {
+  const auto it = std::find_if(steps_.begin(), steps_.end(), [index](const Footstep& s) { return s.index == index; });
+  if (it == steps_.end() || now >= it->t_touchdown) return false;
+  if (it->to.x == to.x() && it->to.y == to.y()) return true;
+  it->to.x = to.x(), it->to.y = to.y();
+  // The walk frame after the step is where the landed foot says it is (the foot sits at W + (0, +-d)).
+  it->walk_frame = it->to.compose({0, -side_sign(it->swing) * params_.half_separation, 0});
+  steps_.erase(it + 1, steps_.end());
+  extend(now);
+  return true;
 }
 
 GaitSample FootstepPlanner::sample(double t, std::size_t* hint) const {

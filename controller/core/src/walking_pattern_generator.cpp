@@ -139,6 +139,7 @@ TickOutput WalkingPatternGenerator::tick(const TickInput& in) {
   out.tick = tick_;
   out.time = t;
   out.command_status = planner_.update(t, in.command);
+  if (in.retarget) planner_.retarget(t, in.retarget->index, in.retarget->to);
   const bool covered = sample_zmp_reference(planner_, params_.zmp, t, T, ref_x_, ref_y_);
 
   const Eigen::Vector3d x = axis_x_.x, y = axis_y_.x;

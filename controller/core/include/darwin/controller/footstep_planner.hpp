@@ -13,6 +13,8 @@
 // Steps that have lifted off (or lift off within commit_ahead) are committed; a changed command
 // replans only later steps.
 #include <cstddef>
+
+#include <Eigen/Core>
 #include <string>
 #include <vector>
 
@@ -132,6 +134,13 @@ class FootstepPlanner {
   // GaitSample::step points into steps() and is valid until the next update().
   GaitSample sample(double t, std::size_t* hint = nullptr) const;
 
+  // Moves the landing of step `index` (one not yet landed at `now`, also one in flight) to `to`
+  // (position only: its heading stays) and re-plans every later step from there: the walk goes on
+  // from where that foot lands. What a recovery step needs; the ZMP reference and the swing foot
+  // follow, since both are sampled from the steps. false (nothing changed) when there is no such
+  // step or it has landed.
+  bool retarget(double now, int index, const Eigen::Vector2d& to);
+
   const std::vector<Footstep>& steps() const { return steps_; }
   const WalkCommand& command() const { return command_; }
   bool walking() const { return !steps_.empty(); }
@@ -141,6 +150,8 @@ class FootstepPlanner {
                      const Foot* forced_swing) const;
   CommandStatus evaluate(const WalkCommand& c) const;
   void replan(double now);
+  // Appends steps after the last one as the command asks (a closing step, or steps to plan_ahead).
+  void extend(double now);
 
   FootstepPlannerParams params_;
   std::vector<Footstep> steps_;

@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "darwin/controller/footstep_planner.hpp"
@@ -48,9 +49,17 @@ struct ZeroedVector2d : Eigen::Vector2d {
   }
 };
 
+// Move the landing of a step not yet landed (FootstepPlanner::retarget), before the tick samples
+// the plan: the ZMP reference, the preview and the swing foot all see the new landing.
+struct StepRetarget {
+  int index = 0;
+  Eigen::Vector2d to = Eigen::Vector2d::Zero();
+};
+
 struct TickInput {
   WalkCommand command;
   ZeroedVector2d u_s;  // supervisory term (x, y), enters eq. 11 as u = ... - u_s (COM jerk, m/s^3)
+  std::optional<StepRetarget> retarget;
 };
 
 enum class TickStatus { Ok, IkFailed, PlanTooShort };

@@ -1,0 +1,70 @@
+#pragma once
+// StepAdjuster: recovery steps. When a push moves the measured capture point away from the plan's
+// by more than the ankles and hips absorb, the next landing moves with it: the swing foot in flight
+// if it still has time, else the next step. The offset is the capture-point error (high-passed, so
+// a steady estimator offset is not a push) times a gain, limited per direction to what the leg
+// reaches without the feet colliding, and slewed at a bounded rate so the swing foot re-targets
+// smoothly. Below the trigger nothing is ever moved: the undisturbed plan stays bit for bit.
+//
+// Why not the textbook LIPM extrapolation (offset = error * e^(omega * time to touch-down)): on the
+// position-controlled DARwIn-OP the capture-point error does not diverge like a free pendulum's; it
+// peaks about 0.1-0.2 s after the push and then decays by itself (measured: 1.2 N*s sideways at
+// mid single support, error peaks at 84 mm and is back under 10 mm 0.5 s later). The extrapolation
+// asks for steps ten times longer than the leg has.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "darwin/controller/footstep_planner.hpp"
+#include "darwin/controller/result.hpp"
+#include "darwin/controller/walking_pattern_generator.hpp"
+
+namespace darwin::controller {
+
+struct StepAdjusterParams {
+  double period = 0.01;             // s, control period
+  double trigger = 0.04;            // m: |capture-point error| (high-passed) that moves a landing
+  double gain = 1.0;                // landing offset per metre of capture-point error
+  double high_pass_time = 2.0;      // s: slower drifts (estimator offsets) are not pushes
+  // Limits of the offset from the planned landing, in the swing foot's heading frame. Inward means
+  // towards the stance foot: the feet would collide, so it stays small.
+  double max_forward = 0.03, max_backward = 0.03, max_outward = 0.03, max_inward = 0.005;
+  double max_rate = 0.6;            // m/s: how fast a landing may move (the swing foot follows it)
+  double min_time_to_touchdown = 0.06;  // s: closer to touch-down the landing is left alone
+};
+std::string validate(const StepAdjusterParams& p);
+
+struct StepAdjusterState {
+  Eigen::Vector2d error = Eigen::Vector2d::Zero();     // high-passed capture-point error (walk frame)
+  Eigen::Vector2d offset = Eigen::Vector2d::Zero();    // applied to the target step's landing
+  int target_index = 0;                                // step being moved (0: none)
+  int adjusted_steps = 0;                              // steps moved since reset()
+};
+
+class StepAdjuster {
+ public:
+  static Result<StepAdjuster> create(const StepAdjusterParams& params);
+
+  void reset();
+  // One period: the capture-point error (estimate - plan, walk frame) and the plan as it stands
+  // (before this period's tick). Returns the retarget for this tick, if a landing moves.
+  std::optional<StepRetarget> update(double now, const Eigen::Vector2d& capture_error,
+                                     const std::vector<Footstep>& steps);
+  const StepAdjusterState& state() const { return state_; }
+  const StepAdjusterParams& params() const { return params_; }
+
+ private:
+  explicit StepAdjuster(const StepAdjusterParams& p) : params_(p) {}
+  // The limited offset for a step whose swing foot is `swing`, heading `yaw`.
+  Eigen::Vector2d limit(const Eigen::Vector2d& offset, Foot swing, double yaw) const;
+  StepAdjusterParams params_;
+  StepAdjusterState state_;
+  Eigen::Vector2d slow_ = Eigen::Vector2d::Zero();
+  bool started_ = false;
+  bool active_ = false;
+  Eigen::Vector2d nominal_ = Eigen::Vector2d::Zero();  // the target step's landing as planned
+};
+
+}  // namespace darwin::controller

@@ -1,0 +1,134 @@
+// StepAdjuster (core/step_adjuster.hpp): nothing moves below the trigger (the plan stays bit for bit),
+// a push moves the landing in flight towards the capture-point error at a bounded rate and within the
+// limits, a steady offset is not a push, and a landing moved to the limits is reachable by the leg
+// IK while the pattern generator walks on.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "darwin/controller/step_adjuster.hpp"
+#include "darwin/controller/walking_pattern_generator.hpp"
+
+namespace {
+
+using namespace darwin::controller;
+
+FootstepPlanner walking_planner() {
+  auto p = FootstepPlanner::create({});
+  EXPECT_TRUE(p);
+  p->update(0.0, {0.1, 0, 0, true});
+  return std::move(*p);
+}
+
+const Footstep* in_flight(const FootstepPlanner& pl, double now) {
+  for (const auto& s : pl.steps())
+    if (s.t_liftoff <= now && now < s.t_touchdown) return &s;
+  return nullptr;
+}
+
+TEST(StepAdjuster, BelowTheTriggerNothingMoves) {
+  auto adj = StepAdjuster::create({});
+  ASSERT_TRUE(adj);
+  auto pl = walking_planner();
+  for (int k = 0; k < 500; ++k) {
+    const double now = k * 0.01;
+    pl.update(now, {0.1, 0, 0, true});
+    const double e = 0.035 * std::sin(k * 0.3);  // under the 0.04 m trigger
+    EXPECT_FALSE(adj->update(now, {e, -e * 0.5}, pl.steps()));
+  }
+  EXPECT_EQ(adj->state().adjusted_steps, 0);
+}
+
+TEST(StepAdjuster, APushMovesTheLandingInFlightAtABoundedRateWithinTheLimits) {
+  StepAdjusterParams p;
+  auto adj = StepAdjuster::create(p);
+  auto pl = walking_planner();
+  // Into the second step's swing (let the high-pass settle on zero error first).
+  double now = 0;
+  for (; !in_flight(pl, now) || in_flight(pl, now)->index < 2; now += 0.01) {
+    pl.update(now, {0.1, 0, 0, true});
+    adj->update(now, {0, 0}, pl.steps());
+  }
+  const Footstep step = *in_flight(pl, now);
+  const double out = step.swing == Foot::Left ? 1.0 : -1.0;
+  // A push outward for this swing foot and forward: 0.15 m of capture-point error.
+  const Eigen::Vector2d error(0.10, out * 0.11);
+  Eigen::Vector2d last(step.to.x, step.to.y);
+  int moves = 0;
+  for (; now < step.t_touchdown - p.min_time_to_touchdown - 1e-9; now += 0.01) {
+    pl.update(now, {0.1, 0, 0, true});
+    const auto r = adj->update(now, error, pl.steps());
+    if (!r) continue;
+    ASSERT_EQ(r->index, step.index);
+    EXPECT_LE((r->to - last).norm(), p.max_rate * p.period + 1e-12) << "slewed";
+    last = r->to;
+    ASSERT_TRUE(pl.retarget(now, r->index, r->to));
+    ++moves;
+  }
+  EXPECT_GT(moves, 5);
+  const Eigen::Vector2d offset = last - Eigen::Vector2d(step.to.x, step.to.y);
+  EXPECT_NEAR(offset.x(), p.max_forward, 1e-9) << "forward limit";
+  EXPECT_NEAR(offset.y() * out, p.max_outward, 0.011) << "outward, up to the limit";
+  EXPECT_EQ(adj->state().adjusted_steps, 1);
+  // An inward error is held at max_inward (the feet must not collide).
+  auto inward = StepAdjuster::create(p);
+  auto pl2 = walking_planner();
+  double t = 0;
+  for (; !in_flight(pl2, t) || in_flight(pl2, t)->index < 2; t += 0.01) {
+    pl2.update(t, {0.1, 0, 0, true});
+    inward->update(t, {0, 0}, pl2.steps());
+  }
+  const Footstep s2 = *in_flight(pl2, t);
+  const double out2 = s2.swing == Foot::Left ? 1.0 : -1.0;
+  std::optional<StepRetarget> r2;
+  for (int k = 0; k < 10; ++k, t += 0.01)
+    if (auto r = inward->update(t, {0, -out2 * 0.2}, pl2.steps())) r2 = r;
+  ASSERT_TRUE(r2);
+  EXPECT_EQ(r2->index, s2.index);
+  EXPECT_NEAR((r2->to.y() - s2.to.y) * out2, -p.max_inward, 1e-9);
+}
+
+TEST(StepAdjuster, ASteadyOffsetIsNotAPush) {
+  auto adj = StepAdjuster::create({});
+  auto pl = walking_planner();
+  // The estimate sits 6 cm off the plan from the start: the high-pass takes it as the baseline.
+  int moved = 0;
+  for (int k = 0; k < 1000; ++k) {
+    const double now = k * 0.01;
+    pl.update(now, {0.1, 0, 0, true});
+    moved += adj->update(now, {0.06, -0.02}, pl.steps()).has_value();
+  }
+  EXPECT_EQ(moved, 0);
+}
+
+TEST(StepAdjuster, ALandingMovedToTheLimitsIsReachableByTheLegs) {
+  PatternGeneratorParams gp;
+  gp.planner.timing.single_support = 0.4;  // darwin-walk's timing
+  gp.planner.timing.double_support = 0.1;
+  gp.swing.lift_height = 0.02;
+  auto wpg = WalkingPatternGenerator::create(gp);
+  ASSERT_TRUE(wpg);
+  wpg->reset();
+  const StepAdjusterParams p;
+  // Move every second step's landing to a corner of the limits, alternating corners; IK must hold.
+  int moved = 0;
+  for (int k = 0; k < 800; ++k) {
+    TickInput in;
+    in.command = {0.1, 0, 0, true};
+    const double now = k * wpg->period();
+    for (const auto& s : wpg->planner().steps())
+      if (s.t_liftoff <= now && now < s.t_touchdown && s.index % 2 == 0) {
+        const double out = s.swing == Foot::Left ? 1.0 : -1.0;
+        const double fwd = (s.index / 2) % 2 ? p.max_forward : -p.max_backward;
+        // The planned landing before any move: the stance foot + one nominal step (0.05 m forward).
+        in.retarget = StepRetarget{s.index, {s.stance.x + 0.05 + fwd, s.stance.y + out * (0.084 + p.max_outward)}};
+        ++moved;
+        break;
+      }
+    const TickOutput out = wpg->tick(in);
+    ASSERT_EQ(out.status, TickStatus::Ok) << "tick " << k << ": " << to_string(out.status);
+  }
+  EXPECT_GT(moved, 50);
+}
+
+}  // namespace
