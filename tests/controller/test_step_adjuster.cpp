@@ -41,6 +41,7 @@ TEST(StepAdjuster, BelowTheTriggerNothingMoves) {
 
 TEST(StepAdjuster, APushMovesTheLandingInFlightAtABoundedRateWithinTheLimits) {
   StepAdjusterParams p;
+  p.warmup = 0.5;
   auto adj = StepAdjuster::create(p);
   auto pl = walking_planner();
   // Into the second step's swing (let the high-pass settle on zero error first).
@@ -86,6 +87,45 @@ TEST(StepAdjuster, APushMovesTheLandingInFlightAtABoundedRateWithinTheLimits) {
   ASSERT_TRUE(r2);
   EXPECT_EQ(r2->index, s2.index);
   EXPECT_NEAR((r2->to.y() - s2.to.y) * out2, -p.max_inward, 1e-9);
+}
+
+TEST(StepAdjuster, NothingMovesDuringTheWarmupNorDoesTheLandingChaseAnErrorSwingingBack) {
+  StepAdjusterParams p;
+  auto adj = StepAdjuster::create(p);
+  auto pl = walking_planner();
+  int moved = 0;
+  double now = 0;
+  for (; now < p.warmup - 0.005; now += 0.01) {
+    pl.update(now, {0.1, 0, 0, true});
+    moved += adj->update(now, {0.2, 0.2}, pl.steps()).has_value();
+  }
+  EXPECT_EQ(moved, 0) << "the estimate settles first";
+  // After it: a push forward, then the error swings back; the landing moves forward only.
+  auto adj2 = StepAdjuster::create(p);
+  auto pl2 = walking_planner();
+  for (now = 0; now < 1.2; now += 0.01) {
+    pl2.update(now, {0.1, 0, 0, true});
+    adj2->update(now, {0, 0}, pl2.steps());
+  }
+  // Start the push just after a lift-off, so the whole sequence acts on one step.
+  while (!in_flight(pl2, now) || now - in_flight(pl2, now)->t_liftoff > 0.01) {
+    now += 0.01;
+    pl2.update(now, {0.1, 0, 0, true});
+    adj2->update(now, {0, 0}, pl2.steps());
+  }
+  const int index = in_flight(pl2, now)->index;
+  double last = -1;
+  for (int k = 0; k < 12; ++k, now += 0.01) {
+    pl2.update(now, {0.1, 0, 0, true});
+    const double e = k < 6 ? 0.06 : -0.05;
+    if (auto r = adj2->update(now, {e, 0}, pl2.steps())) {
+      ASSERT_EQ(r->index, index);
+      EXPECT_GE(adj2->state().offset.x(), last - 1e-12) << k;
+      last = adj2->state().offset.x();
+      pl2.retarget(now, r->index, r->to);
+    }
+  }
+  EXPECT_NEAR(last, 0.03, 1e-9) << "it went to gain x the peak error (0.06), limited to max_forward";
 }
 
 TEST(StepAdjuster, ASteadyOffsetIsNotAPush) {

@@ -16,6 +16,7 @@ std::string validate(const StepAdjusterParams& p) {
     return "step_adjust.max_*: beyond the DARwIn-OP leg's reach (forward/backward/outward <= 0.08 m, inward <= 0.02 m)";
   if (!(p.max_rate > 0)) return "step_adjust.max_rate must be positive (m/s)";
   if (!(p.min_time_to_touchdown >= 0)) return "step_adjust.min_time_to_touchdown must be >= 0 (s)";
+  if (!(p.warmup >= 0)) return "step_adjust.warmup must be >= 0 (s)";
   return {};
 }
 
@@ -29,6 +30,8 @@ void StepAdjuster::reset() {
   slow_.setZero();
   started_ = active_ = false;
   nominal_.setZero();
+  peak_.setZero();
+  started_at_ = 0;
 }
 
 Eigen::Vector2d StepAdjuster::limit(const Eigen::Vector2d& offset, Foot swing, double yaw) const {
@@ -45,10 +48,11 @@ Eigen::Vector2d StepAdjuster::limit(const Eigen::Vector2d& offset, Foot swing, d
 std::optional<StepRetarget> StepAdjuster::update(double now, const Eigen::Vector2d& capture_error,
                                                  const std::vector<Footstep>& steps) {
   const double a = std::min(1.0, params_.period / params_.high_pass_time);
-  if (!started_) slow_ = capture_error, started_ = true;
+  if (!started_) slow_ = capture_error, started_ = true, started_at_ = now;
   slow_ += a * (capture_error - slow_);
   state_.error = capture_error - slow_;
-  if (state_.error.norm() > params_.trigger) active_ = true;
+  const bool armed = now - started_at_ >= params_.warmup;
+  if (armed && state_.error.norm() > params_.trigger) active_ = true;
 
   // The step whose landing can still move: the first not landed with time left.
   const Footstep* target = nullptr;
@@ -61,7 +65,7 @@ std::optional<StepRetarget> StepAdjuster::update(double now, const Eigen::Vector
   if (state_.target_index != 0 && (!target || target->index != state_.target_index)) {
     state_.target_index = 0;
     state_.offset.setZero();
-    active_ = state_.error.norm() > params_.trigger;
+    active_ = armed && state_.error.norm() > params_.trigger;
   }
   if (!active_ || !target) return std::nullopt;
 
@@ -69,10 +73,12 @@ std::optional<StepRetarget> StepAdjuster::update(double now, const Eigen::Vector
     state_.target_index = target->index;
     nominal_ = {target->to.x, target->to.y};
     state_.offset.setZero();
+    peak_.setZero();
     ++state_.adjusted_steps;
   }
-  // Towards gain * error, at most max_rate * period per tick.
-  const Eigen::Vector2d want = limit(params_.gain * state_.error, target->swing, target->stance.yaw);
+  if (state_.error.norm() > peak_.norm()) peak_ = state_.error;
+  // Towards gain * the peak error, at most max_rate * period per tick.
+  const Eigen::Vector2d want = limit(params_.gain * peak_, target->swing, target->stance.yaw);
   Eigen::Vector2d step = want - state_.offset;
   const double max_step = params_.max_rate * params_.period;
   if (step.norm() > max_step) step *= max_step / step.norm();

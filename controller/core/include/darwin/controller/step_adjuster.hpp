@@ -4,7 +4,9 @@
 // if it still has time, else the next step. The offset is the capture-point error (high-passed, so
 // a steady estimator offset is not a push) times a gain, limited per direction to what the leg
 // reaches without the feet colliding, and slewed at a bounded rate so the swing foot re-targets
-// smoothly. Below the trigger nothing is ever moved: the undisturbed plan stays bit for bit.
+// smoothly. A landing follows the largest error seen while it is the target, so it moves one way
+// only (the error swings back after a push; a foot chasing it would wander). Below the trigger
+// nothing is ever moved: the undisturbed plan stays bit for bit.
 //
 // Why not the textbook LIPM extrapolation (offset = error * e^(omega * time to touch-down)): on the
 // position-controlled DARwIn-OP the capture-point error does not diverge like a free pendulum's; it
@@ -33,6 +35,7 @@ struct StepAdjusterParams {
   double max_forward = 0.03, max_backward = 0.03, max_outward = 0.03, max_inward = 0.005;
   double max_rate = 0.6;            // m/s: how fast a landing may move (the swing foot follows it)
   double min_time_to_touchdown = 0.06;  // s: closer to touch-down the landing is left alone
+  double warmup = 1.0;              // s after reset() without triggers (the estimate settles)
 };
 std::string validate(const StepAdjusterParams& p);
 
@@ -65,6 +68,8 @@ class StepAdjuster {
   bool started_ = false;
   bool active_ = false;
   Eigen::Vector2d nominal_ = Eigen::Vector2d::Zero();  // the target step's landing as planned
+  Eigen::Vector2d peak_ = Eigen::Vector2d::Zero();     // largest error seen while moving this step
+  double started_at_ = 0;
 };
 
 }  // namespace darwin::controller
