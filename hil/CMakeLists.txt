@@ -22,3 +22,6 @@ target_link_libraries(dxl PRIVATE darwin_hil CLI11::CLI11)
 # hil/experiment: running darwin-sim and darwin-walk as a pair and judging the run from its logs
 # (darwin-experiment). Depends on darwin_hil's neighbours only through the executables it runs.
 add_subdirectory(experiment)
+
+# hil/view: darwin-view, the browser view of a run (std, Boost.Beast; the page from npm, web/).
+add_subdirectory(view)

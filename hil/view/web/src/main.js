@@ -1,0 +1,390 @@
+// darwin-view's page: connects to the server's WebSocket, holds the logs, and ties the 3D view, the charts
+// and the timeline to one time. Everything a test needs is on window.darwinView (hil/view/README.md).
+import 'uplot/dist/uPlot.min.css';
+import './style.css';
+import { Log, rowAt, alignWalk, plannedSteps, actualSteps } from './data.js';
+import { Scene, COLORS } from './scene.js';
+import { Charts } from './charts.js';
+
+const $ = (id) => document.getElementById(id);
+
+const state = {
+  mode: null,            // 'replay' | 'live'
+  hello: null,
+  truth: null,
+  walk: null,
+  walkOffset: 0.01,
+  walkOffsetSource: 'default',
+  walkRows: [],          // per ground-truth row: the darwin-walk row that goes with it, or -1
+  time: 0,
+  playing: false,
+  speed: 1,
+  followLive: true,
+  ready: false,          // the first snapshot is in and drawn
+  robotLoaded: false,
+  messages: [],
+  status: {},
+  dirty: { charts: true, steps: true, pose: true, align: true },
+  lastChartUpdate: 0,
+  liveStats: [],         // per live row message: t of its last row, server read time, received, shown (ms)
+  pendingShown: [],
+  openedAt: performance.now(),
+  readyAt: null,
+  marks: {},             // performance.now() of: hello, snapshot, robot, ready (the open time's parts)
+};
+
+// Connect first: the handshake and the rows come in while WebGL starts (messages are handled after this
+// module has run, when scene and charts exist).
+connect();
+const scene = new Scene($('scene'));
+state.marks.scene = performance.now();
+const charts = new Charts([$('chart-x'), $('chart-y')], (t) => {
+  state.playing = false;
+  setTime(t);
+});
+
+// ---- messages and status ----------------------------------------------------------------------------
+
+function showMessage(level, text) {
+  if (state.messages.some((m) => m.text === text)) return;
+  state.messages.push({ level, text });
+  const div = document.createElement('div');
+  div.className = level;
+  div.textContent = text;
+  $('messages').appendChild(div);
+}
+
+function statusLine() {
+  const parts = [state.mode ?? 'connecting…'];
+  for (const key of ['truth', 'walk']) {
+    const info = state.hello?.[key];
+    if (!info) continue;
+    const log = state[key];
+    const s = state.status[key] ?? '';
+    const times = key === 'walk' ? walkTimes() : log?.col('t');
+    const span = log && log.rows ? `${log.rows} rows, ${times[0].toFixed(2)}–${times[log.rows - 1].toFixed(2)} s` : 'no rows';
+    parts.push(`${info.path}: ${s === 'waiting' ? 'waiting for it' : span}${s === 'damaged' ? ' (damaged)' : ''}`);
+  }
+  if (state.walk) parts.push(`darwin-walk t_run + ${state.walkOffset.toFixed(3)} s (${state.walkOffsetSource})`);
+  $('status').textContent = parts.join(' · ');
+}
+
+// ---- the connection ---------------------------------------------------------------------------------
+
+let socket = null;
+function connect() {
+  const url = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws`;
+  socket = new WebSocket(url);
+  socket.binaryType = 'arraybuffer';
+  socket.onmessage = (e) => (typeof e.data === 'string' ? onText(JSON.parse(e.data)) : onRows(e.data));
+  socket.onclose = () => {
+    if (state.hello) showMessage('warning', 'darwin-view: the connection to darwin-view closed (stopped?); retrying every second');
+    setTimeout(connect, 1000);
+  };
+}
+
+function onText(m) {
+  switch (m.type) {
+    case 'hello': {
+      const again = state.hello !== null;
+      state.hello = m;
+      state.marks.hello = performance.now();
+      state.mode = m.mode;
+      state.truth = new Log(m.truth.columns);
+      state.walk = m.walk ? new Log(m.walk.columns) : null;
+      state.walkOffset = m.walk_offset;
+      state.walkOffsetSource = m.walk_offset_source;
+      state.ready = false;
+      if (again) {  // reconnected: the server sends everything again
+        state.messages = [];
+        $('messages').textContent = '';
+      }
+      $('follow-live-label').hidden = m.mode !== 'live';
+      if (!state.robotLoaded && !state.robotLoading) {
+        state.robotLoading = true;
+        scene.loadRobot(m.urdf, m.servos).then(() => {
+          state.robotLoaded = true;
+          state.marks.robot = performance.now();
+          state.dirty.pose = true;
+        }).catch((err) => showMessage('error', `darwin-view: error: cannot draw the robot: ${err.message}`));
+      }
+      markDirty();
+      break;
+    }
+    case 'events': {
+      const log = state[m.log];
+      if (log) log.events.push(...m.events);
+      updateMarks();
+      break;
+    }
+    case 'status':
+      state.status[m.log] = m.state;
+      break;
+    case 'reset': {
+      const log = state[m.log];
+      if (log) log.clear();
+      if (m.log === 'truth') state.time = 0;
+      updateMarks();
+      markDirty();
+      break;
+    }
+    case 'offset':
+      state.walkOffset = m.walk_offset;
+      state.walkOffsetSource = m.source;
+      markDirty();
+      break;
+    case 'message':
+      showMessage(m.level, m.text);
+      break;
+    case 'ready':
+      state.snapshotIn = true;
+      state.marks.snapshot = performance.now();
+      break;
+  }
+  statusLine();
+}
+
+function onRows(buffer) {
+  const kind = new Uint32Array(buffer, 0, 1)[0];
+  const log = kind === 1 ? state.truth : state.walk;
+  if (!log) return;
+  const received = Date.now();
+  state.marks.rows ??= performance.now();
+  const rows = log.append(buffer);
+  if (kind === 1 && state.mode === 'live' && state.snapshotIn) {
+    const read = new Float64Array(buffer, 16, 1)[0];
+    state.pendingShown.push({ t: log.get('t', log.rows - 1), rows, read, received });
+  }
+  if (rows) markDirty();
+  statusLine();
+}
+
+function markDirty() {
+  state.dirty.charts = state.dirty.steps = state.dirty.pose = state.dirty.align = true;
+}
+
+// ---- time ---------------------------------------------------------------------------------------------
+
+function span() {
+  const t = state.truth?.col('t');
+  return t && t.length ? [t[0], t[t.length - 1]] : [0, 0];
+}
+
+function setTime(t) {
+  const [t0, t1] = span();
+  state.time = Math.min(Math.max(t, t0), t1);
+  if (state.mode === 'live' && state.time < t1 - 1e-9) {
+    state.followLive = false;
+    $('follow-live').checked = false;
+  }
+  state.dirty.pose = true;
+}
+
+function updateTimeline() {
+  const [t0, t1] = span();
+  const scrub = $('scrub');
+  scrub.min = t0;
+  scrub.max = t1;
+  scrub.step = 0.01;
+  if (document.activeElement !== scrub || !state.scrubbing) scrub.value = state.time;
+  $('time').textContent = `${state.time.toFixed(2)} / ${t1.toFixed(2)} s`;
+  $('play').textContent = state.playing ? '❚❚' : '▶';
+}
+
+function updateMarks() {
+  const marks = $('marks');
+  marks.textContent = '';
+  const [t0, t1] = span();
+  const events = state.truth ? state.truth.events : [];
+  charts.setEvents(events);
+  if (!(t1 > t0)) return;
+  for (const [t, kind] of events) {
+    const d = document.createElement('div');
+    d.className = `mark ${kind}`;
+    d.style.left = `${((t - t0) / (t1 - t0)) * 100}%`;
+    d.title = `${kind} at ${t.toFixed(2)} s`;
+    d.addEventListener('click', () => {
+      state.playing = false;
+      setTime(t);
+    });
+    marks.appendChild(d);
+  }
+}
+
+// ---- derived data --------------------------------------------------------------------------------------
+
+function walkTimes() {
+  const w = state.walk;
+  if (!w || !w.rows) return [];
+  return w.has('t_run') && Number.isFinite(w.get('t_run', 0)) ? w.col('t_run') : w.col('t');
+}
+
+function rebuildCharts(keepZoom) {
+  const truth = state.truth;
+  if (!truth) return;
+  const x = truth.col('t');
+  const nn = (v) => (Number.isFinite(v) ? v : null);
+  const byAxis = {};
+  for (const axis of ['x', 'y']) {
+    const cop = truth.has(`cop_${axis}`) ? truth.col(`cop_${axis}`).map(nn) : x.map(() => null);
+    const com = truth.has(`com_${axis}`) ? truth.col(`com_${axis}`).map(nn) : x.map(() => null);
+    const zref = state.walk ? state.walk.col(`zmp_ref_${axis}`) : null;
+    const zmp = state.walkRows.map((j) => (j >= 0 && zref ? nn(zref[j]) : null));
+    byAxis[axis] = { zmp, cop, com };
+  }
+  charts.setData(x.slice(), byAxis, keepZoom);
+}
+
+function rebuildSteps() {
+  scene.setPlannedSteps(plannedSteps(state.walk, state.walkOffset));
+  scene.setActualSteps(actualSteps(state.truth));
+}
+
+// ---- the frame loop -------------------------------------------------------------------------------------
+
+let lastFrame = performance.now();
+function frame(now) {
+  step(now);
+  requestAnimationFrame(frame);
+}
+
+function step(now) {
+  const dt = Math.min(0.1, (now - lastFrame) / 1000);
+  lastFrame = now;
+  const truth = state.truth;
+  if (truth && truth.rows) {
+    const [t0, t1] = span();
+    if (state.mode === 'live' && state.followLive) {
+      if (state.time !== t1) state.dirty.pose = true;
+      state.time = t1;
+    } else if (state.playing) {
+      state.time += dt * state.speed;
+      if (state.time >= t1) {
+        state.time = t1;
+        if (state.mode !== 'live') state.playing = false;
+      }
+      state.dirty.pose = true;
+    }
+    const live = state.mode === 'live';
+    if (state.dirty.align && state.snapshotIn) {
+      state.walkRows = alignWalk(truth.col('t'), walkTimes(), state.walkOffset);
+      state.dirty.align = false;
+    }
+    if (state.dirty.charts && state.snapshotIn && (!live || now - state.lastChartUpdate > 200 || !state.ready)) {
+      rebuildCharts(live && state.ready);
+      state.lastChartUpdate = now;
+      state.dirty.charts = false;
+      state.dirty.pose = true;
+      updateMarks();
+    }
+    if (state.dirty.steps && state.snapshotIn && (!live || now - (state.lastStepUpdate ?? 0) > 250 || !state.ready)) {
+      rebuildSteps();
+      state.lastStepUpdate = now;
+      state.dirty.steps = false;
+      state.dirty.pose = true;
+    }
+    if (state.dirty.pose) {
+      const row = rowAt(truth.col('t'), state.time);
+      state.row = row;
+      const walkRow = row >= 0 && row < state.walkRows.length ? state.walkRows[row] : -1;
+      scene.update(truth, row, state.walk, walkRow);
+      $('fallen').hidden = !(truth.has('fallen') && truth.get('fallen', row) === 1);
+      charts.setTime(state.time);
+      state.dirty.pose = false;
+    }
+    if (!state.ready && state.snapshotIn && state.robotLoaded) {
+      state.ready = true;
+      state.readyAt = state.marks.ready = performance.now();
+    }
+  } else if (state.snapshotIn && !state.ready && (state.status.truth === 'waiting' || state.status.truth === 'damaged' ||
+             state.messages.length)) {
+    state.ready = true;  // nothing to show (yet): the page is as complete as it gets
+    state.readyAt = performance.now();
+  }
+  updateTimeline();
+  scene.render();
+  if (state.pendingShown.length) {
+    const shown = Date.now();
+    for (const s of state.pendingShown) state.liveStats.push({ ...s, shown });
+    if (state.liveStats.length > 20000) state.liveStats.splice(0, state.liveStats.length - 20000);
+    state.pendingShown = [];
+  }
+}
+
+// ---- controls -------------------------------------------------------------------------------------------
+
+$('play').addEventListener('click', () => {
+  const [, t1] = span();
+  if (!state.playing && state.time >= t1 && state.mode !== 'live') state.time = span()[0];
+  state.playing = !state.playing;
+  if (state.mode === 'live' && state.playing) {
+    state.followLive = false;
+    $('follow-live').checked = false;
+  }
+});
+$('speed').addEventListener('change', (e) => { state.speed = Number(e.target.value); });
+$('scrub').addEventListener('input', (e) => {
+  state.playing = false;
+  state.scrubbing = true;
+  setTime(Number(e.target.value));
+});
+$('scrub').addEventListener('change', () => { state.scrubbing = false; });
+$('follow-live').addEventListener('change', (e) => {
+  state.followLive = e.target.checked;
+  if (state.followLive) state.playing = false;
+});
+$('follow-robot').addEventListener('change', (e) => { scene.followRobot = e.target.checked; });
+$('show-plan').addEventListener('change', (e) => { scene.planGroup.visible = e.target.checked; });
+$('show-steps').addEventListener('change', (e) => { scene.stepGroup.visible = e.target.checked; });
+window.addEventListener('keydown', (e) => {
+  if (e.target.tagName === 'INPUT' && e.target.type !== 'range') return;
+  if (e.key === ' ') { $('play').click(); e.preventDefault(); }
+  if (e.key === 'ArrowRight') setTime(state.time + (e.shiftKey ? 1 : 0.01));
+  if (e.key === 'ArrowLeft') setTime(state.time - (e.shiftKey ? 1 : 0.01));
+});
+
+// ---- for tests and the console ------------------------------------------------------------------------
+
+window.darwinView = {
+  state,
+  scene,
+  charts,
+  colors: Object.fromEntries(Object.entries(COLORS).map(([k, v]) => [k, `#${v.toString(16).padStart(6, '0')}`])),
+  get ready() { return state.ready; },
+  get time() { return state.time; },
+  get row() { return state.row; },
+  setTime(t) {
+    state.playing = false;
+    state.followLive = false;
+    $('follow-live').checked = false;
+    setTime(t);
+    step(performance.now());  // draw it now, not at the next animation frame
+    return state.time;
+  },
+  play(speed) {
+    if (speed) state.speed = speed;
+    state.playing = true;
+  },
+  pause() { state.playing = false; },
+  // The pose as drawn, read back from the robot model (URDF joint names, radians) and its trunk.
+  jointAngles() {
+    return scene.robot ? Object.fromEntries(scene.servos.map((s) => [s.joint, scene.robot.joints[s.joint].angle])) : null;
+  },
+  basePose() {
+    if (!scene.robot) return null;
+    const r = scene.robot;
+    return { x: r.position.x, y: r.position.y, z: r.position.z, roll: r.rotation.x, pitch: r.rotation.y, yaw: r.rotation.z };
+  },
+  linkPoint: (link, p) => scene.linkPoint(link, p),
+  chartData: () => charts.data(),
+  messages: () => state.messages.map((m) => m.text),
+  liveStats: () => state.liveStats,
+  openMs: () => state.readyAt,  // ms from the start of navigation to the first frame drawn with everything
+  // ms since the page's navigation began: script (app.js running), scene (WebGL up), hello, rows (the first
+  // row message), snapshot (all rows in), robot (URDF loaded), ready (first frame drawn with everything).
+  openMarks: () => ({ script: state.openedAt, ...state.marks }),
+  plannedSteps: () => scene.planSteps.map((l) => l.userData.step),
+  actualSteps: () => scene.actualSteps.map((m) => m.userData.step),
+};
+
+requestAnimationFrame(frame);
