@@ -42,6 +42,7 @@ TEST(StepAdjuster, BelowTheTriggerNothingMoves) {
 TEST(StepAdjuster, APushMovesTheLandingInFlightAtABoundedRateWithinTheLimits) {
   StepAdjusterParams p;
   p.warmup = 0.5;
+  p.max_forward = 0.03;
   auto adj = StepAdjuster::create(p);
   auto pl = walking_planner();
   // Into the second step's swing (let the high-pass settle on zero error first).
@@ -91,6 +92,7 @@ TEST(StepAdjuster, APushMovesTheLandingInFlightAtABoundedRateWithinTheLimits) {
 
 TEST(StepAdjuster, NothingMovesDuringTheWarmupNorDoesTheLandingChaseAnErrorSwingingBack) {
   StepAdjusterParams p;
+  p.max_forward = 0.03;
   auto adj = StepAdjuster::create(p);
   auto pl = walking_planner();
   int moved = 0;
@@ -149,7 +151,8 @@ TEST(StepAdjuster, ALandingMovedToTheLimitsIsReachableByTheLegs) {
   auto wpg = WalkingPatternGenerator::create(gp);
   ASSERT_TRUE(wpg);
   wpg->reset();
-  const StepAdjusterParams p;
+  StepAdjusterParams p;
+  p.max_forward = p.max_backward = 0.03;  // the largest the configuration allows in use
   // Move every second step's landing to a corner of the limits, alternating corners; IK must hold.
   int moved = 0;
   for (int k = 0; k < 800; ++k) {

@@ -76,7 +76,8 @@ std::optional<StepRetarget> StepAdjuster::update(double now, const Eigen::Vector
     peak_.setZero();
     ++state_.adjusted_steps;
   }
-  if (state_.error.norm() > peak_.norm()) peak_ = state_.error;
+  // The peak in the direction the push first showed: a swing back does not reverse the landing.
+  if (state_.error.norm() > peak_.norm() && (peak_.squaredNorm() == 0 || state_.error.dot(peak_) > 0)) peak_ = state_.error;
   // Towards gain * the peak error, at most max_rate * period per tick.
   const Eigen::Vector2d want = limit(params_.gain * peak_, target->swing, target->stance.yaw);
   Eigen::Vector2d step = want - state_.offset;

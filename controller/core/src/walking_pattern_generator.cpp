@@ -132,6 +132,23 @@ void WalkingPatternGenerator::reset(const Pose2D& w) {
   last_right_ = r.q;
 }
 
+bool WalkingPatternGenerator::landing_reachable(const StepRetarget& r) const {
+  const auto& steps = planner_.steps();
+  const auto it = std::find_if(steps.begin(), steps.end(), [&r](const Footstep& s) { return s.index == r.index; });
+  if (it == steps.end()) return false;
+  Pose2D landing = it->to;
+  landing.x = r.to.x(), landing.y = r.to.y();
+  const Eigen::Isometry3d foot = foot_pose(grounded(landing));
+  // The landing leg from the torso where it is now (the farthest it will be: the COM then moves
+  // towards the new foot) and from a torso above the stance foot (the COM at its far end of the sway).
+  const double yaw = it->stance.yaw;
+  for (const Eigen::Vector2d& com : {Eigen::Vector2d(axis_x_.x(0), axis_y_.x(0)), Eigen::Vector2d(it->stance.x, it->stance.y)}) {
+    const IkResult ik = leg_inverse_kinematics(it->swing, torso_pose(com, yaw).inverse() * foot, params_.leg, &limits_);
+    if (!ik.ok()) return false;
+  }
+  return true;
+}
+
 TickOutput WalkingPatternGenerator::tick(const TickInput& in) {
   const double T = period();
   const double t = static_cast<double>(tick_) * T;
@@ -139,7 +156,10 @@ TickOutput WalkingPatternGenerator::tick(const TickInput& in) {
   out.tick = tick_;
   out.time = t;
   out.command_status = planner_.update(t, in.command);
-  if (in.retarget) planner_.retarget(t, in.retarget->index, in.retarget->to);
+  if (in.retarget) {
+    if (landing_reachable(*in.retarget)) planner_.retarget(t, in.retarget->index, in.retarget->to);
+    else out.retarget_refused = true;
+  }
   const bool covered = sample_zmp_reference(planner_, params_.zmp, t, T, ref_x_, ref_y_);
 
   const Eigen::Vector3d x = axis_x_.x, y = axis_y_.x;

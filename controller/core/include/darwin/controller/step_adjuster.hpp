@@ -32,7 +32,9 @@ struct StepAdjusterParams {
   double high_pass_time = 2.0;      // s: slower drifts (estimator offsets) are not pushes
   // Limits of the offset from the planned landing, in the swing foot's heading frame. Inward means
   // towards the stance foot: the feet would collide, so it stays small.
-  double max_forward = 0.03, max_backward = 0.03, max_outward = 0.03, max_inward = 0.005;
+  // Forward/backward are 0 by default: after a sideways push the fore-aft error swings both ways
+  // with the trunk's pitch, and landings that followed it made the robot worse (measured).
+  double max_forward = 0.0, max_backward = 0.0, max_outward = 0.03, max_inward = 0.005;
   double max_rate = 0.6;            // m/s: how fast a landing may move (the swing foot follows it)
   double min_time_to_touchdown = 0.06;  // s: closer to touch-down the landing is left alone
   double warmup = 1.0;              // s after reset() without triggers (the estimate settles)

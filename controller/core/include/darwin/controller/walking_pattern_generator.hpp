@@ -70,6 +70,7 @@ struct TickOutput {
   IkStatus ik_left = IkStatus::Ok;
   IkStatus ik_right = IkStatus::Ok;
   CommandStatus command_status;
+  bool retarget_refused = false;         // TickInput::retarget was not applied: its landing is out of the leg's reach
 
   std::int64_t tick = 0;
   double time = 0;                       // tick * T
@@ -110,6 +111,8 @@ class WalkingPatternGenerator {
  private:
   // Torso pose for a COM position and torso yaw.
   Eigen::Isometry3d torso_pose(const Eigen::Vector2d& com_xy, double yaw) const;
+  // A retarget's landing is reachable by its leg (IK) from the torso now and above the stance foot.
+  bool landing_reachable(const StepRetarget& r) const;
 
   PatternGeneratorParams params_;
   PreviewController preview_;
