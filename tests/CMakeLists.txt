@@ -5,3 +5,5 @@ foreach(part protocols hil sim controller)
     add_subdirectory(${part})
   endif()
 endforeach()
+# The repository itself: no tracked file refers to a path outside it (tests/repo).
+add_subdirectory(repo)

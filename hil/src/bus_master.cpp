@@ -103,7 +103,7 @@ bool BulkRead::set_entries(std::span<const proto::BulkReadEntry> entries) {
   index_by_id_.fill(-1);
   expected_rx_ = 0;
   first_failed_ = -1;
-  // Duplicate IDs: only the first entry counts (as the devices do, §2.1); reject them outright.
+  // Duplicate IDs: only the first entry counts (as the devices do, dynamixel-cm730-mx28.md §2.1); reject them outright.
   for (const auto& e : entries) {
     if (e.id > proto::kMaxDeviceId || e.length == 0 || e.length > kMaxReplyData || index_by_id_[e.id] >= 0) {
       index_by_id_.fill(-1);

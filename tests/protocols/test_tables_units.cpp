@@ -64,7 +64,7 @@ TEST(Units, ServoAngles) {
   for (int c = 0; c <= 4095; ++c) ASSERT_EQ(radians_to_servo_counts(servo_counts_to_radians(c)), c);
   EXPECT_EQ(radians_to_servo_counts(10.0), 4095);
   EXPECT_EQ(radians_to_servo_counts(-10.0), 0);
-  // ROBOTIS' conversions, e.g. the joint-limit table of §5.4: -75 deg -> 1195, 135 deg -> 3584.
+  // ROBOTIS' conversions, e.g. the joint-limit table of dynamixel-cm730-mx28.md §5.4: -75 deg -> 1195, 135 deg -> 3584.
   EXPECT_EQ(degrees_to_servo_counts_robotis(-75), 1195);
   EXPECT_EQ(degrees_to_servo_counts_robotis(135), 3584);
   EXPECT_EQ(degrees_to_servo_counts_robotis(-6), 1980);

@@ -21,7 +21,7 @@ std::uint8_t cop_to_fsr_byte(double m, double span_m, bool mirrored) {
 FsrBoard::FsrBoard(Foot foot, const Plant& plant, const DxlOptions& options, FsrGeometry geometry)
     : DxlFirmware(p::fsr_table(), options), foot_(foot), plant_(plant), geometry_(geometry) {
   load_defaults(/*eeprom=*/true, /*ram=*/true);
-  // DARwIn set-up (§7, §1.5): IDs 111 / 112, 1 Mbps, return delay 0.
+  // DARwIn set-up (dynamixel-cm730-mx28.md §7, §1.5): IDs 111 / 112, 1 Mbps, return delay 0.
   mem_[p::common::kId] = foot == Foot::Right ? fsr::kRightFootId : fsr::kLeftFootId;
   mem_[p::common::kBaudRate] = 1;
   mem_[p::common::kReturnDelayTime] = 0;

@@ -12,7 +12,7 @@ namespace p = darwin::protocols;
 namespace mx = darwin::protocols::mx28;
 
 namespace {
-// §5.4, from the framework's dxl_monitor reset / firmware installer (deg -> counts, trunc(a*11.378)+2048).
+// dynamixel-cm730-mx28.md §5.4, from the framework's dxl_monitor reset / firmware installer (deg -> counts, trunc(a*11.378)+2048).
 struct Limits {
   std::uint16_t cw, ccw;
 };

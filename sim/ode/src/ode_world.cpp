@@ -188,7 +188,7 @@ void OdeWorld::build_bodies_at_zero_pose() {
     const Eigen::Isometry3d& T = zero[jm.child_link];
     const Eigen::Vector3d anchor = T.translation();
     const Eigen::Vector3d axis = T.linear() * jm.axis;
-    // child = body1, parent = body2: the hinge angle is the child's rotation about +axis (model §7).
+    // child = body1, parent = body2: the hinge angle is the child's rotation about +axis (darwin-op-model.md §7).
     dJointID hj = dJointCreateHinge(world_, nullptr);
     dJointAttach(hj, bodies_[jm.child_link], bodies_[jm.parent_link]);
     dJointSetHingeAnchor(hj, anchor.x(), anchor.y(), anchor.z());

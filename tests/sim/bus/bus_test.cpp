@@ -1,5 +1,5 @@
 // Bus-level semantics: BULK_READ chaining, FSR boards, receive state machine, timing, lockstep clock,
-// fault injection (reference §1.6, §2, §7).
+// fault injection (docs/dynamixel-cm730-mx28.md §1.6, §2, §7).
 #include "bus_test_util.hpp"
 
 #include "darwin/protocols/control_table.hpp"

@@ -1,4 +1,4 @@
-// CM730 firmware 0x13 behaviour, golden bytes (reference §1.3 worked packets, §1.4, §1.6, §3).
+// CM730 firmware 0x13 behaviour, golden bytes (docs/dynamixel-cm730-mx28.md §1.3 worked packets, §1.4, §1.6, §3).
 #include "bus_test_util.hpp"
 
 #include "darwin/protocols/control_table.hpp"

@@ -1,4 +1,4 @@
-// MX-28 fw 0x1E behaviour behind the CM730 (reference §1.3, §1.4, §4, §5.4), golden bytes.
+// MX-28 fw 0x1E behaviour behind the CM730 (docs/dynamixel-cm730-mx28.md §1.3, §1.4, §4, §5.4), golden bytes.
 #include "bus_test_util.hpp"
 
 #include <cmath>

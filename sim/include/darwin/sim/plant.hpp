@@ -17,7 +17,7 @@ struct Vec3 {
 // What the MX-28 firmware hands its motor driver each time a register changes.
 struct ServoCommand {
   bool torque_enabled = false;
-  double goal_position_rad = 0.0;     // servo angle, (value - 2048) * 2π/4096, sign per model §7
+  double goal_position_rad = 0.0;     // servo angle, (value - 2048) * 2π/4096, sign per darwin-op-model.md §7
   double moving_speed_rad_s = 0.0;    // 0 = no set-point speed limit (register 0)
   double torque_limit_fraction = 1.0; // Torque Limit register / 1023, 0..1
   std::uint8_t p_gain = 32, i_gain = 0, d_gain = 0;  // raw registers 28, 27, 26

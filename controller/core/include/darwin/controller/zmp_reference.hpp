@@ -1,5 +1,5 @@
 #pragma once
-// ZMP reference (paper eq. 6, read as in shared/reference/paper-notes.md): piecewise constant at
+// ZMP reference (paper eq. 6, read as in docs/paper-notes.md): piecewise constant at
 // the stance foot's centre shifted laterally by delta (epsilon = +1 left, -1 right, so delta > 0
 // moves it towards the other foot), moved between the feet during double support, and moved from
 // the midpoint between the feet to the first stance foot during the initial shift S_0.

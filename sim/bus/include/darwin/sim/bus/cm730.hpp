@@ -1,6 +1,6 @@
 #pragma once
 // CM730 sub-controller, firmware 0x13 (model 0x7300) at ID 200, byte for byte per the firmware source
-// (reference §1.4, §1.6, §3):
+// (docs/dynamixel-cm730-mx28.md §1.4, §1.6, §3; summary docs/hardware.md):
 //
 //  * Table 0..89 with the ROM-image defaults; LED head green / eye blue at boot.
 //  * DXL_POWER (24) switches the servo rail (callback to the bus); 0 at boot and after RESET.

@@ -1,7 +1,8 @@
 #pragma once
 // The instruction handling that MX-28 servos and FSR boards share (ROBOTIS servo-family firmware,
-// protocol 1.0): PING, READ, WRITE, REG_WRITE/ACTION, RESET, SYNC_WRITE, LOCK, the §1.4 reply rules,
-// and the behaviours no primary source pins down, made configurable (DxlOptions, all UNCONFIRMED).
+// protocol 1.0): PING, READ, WRITE, REG_WRITE/ACTION, RESET, SYNC_WRITE, LOCK, the reply rules of
+// docs/dynamixel-cm730-mx28.md §1.4, and the behaviours no primary source pins down, made configurable
+// (DxlOptions, all UNCONFIRMED).
 // These devices sit on the servo rail: silent and deaf while the CM730's DXL_POWER is 0; every power-up
 // restores their RAM (EEPROM persists, LOCK clears).
 #include <cstdint>

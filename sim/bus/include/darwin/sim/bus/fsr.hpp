@@ -1,7 +1,8 @@
 #pragma once
-// FSR foot board (model 0x0154, fw 0x11) at ID 111 (right) / 112 (left), reference §7. Servo-family
-// firmware (DxlFirmware) on the servo rail. FSR1..4 = force in mN from the plant's FootSensors;
-// FSR_X / FSR_Y = centre of pressure 0..254 (127 = sole centre), 255 when the foot carries no load.
+// FSR foot board (model 0x0154, fw 0x11) at ID 111 (right) / 112 (left), docs/dynamixel-cm730-mx28.md
+// §7 (summary docs/hardware.md). Servo-family firmware (DxlFirmware) on the servo rail. FSR1..4 =
+// force in mN from the plant's FootSensors; FSR_X / FSR_Y = centre of pressure 0..254 (127 = sole
+// centre), 255 when the foot carries no load.
 //
 // Axis mapping (UNCONFIRMED: the manual's diagram is an image): FSR_X follows the sole's lateral axis
 // (y, left positive) over the sole width, FSR_Y the fore-aft axis (x, forward positive) over the sole

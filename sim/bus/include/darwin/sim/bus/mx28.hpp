@@ -1,5 +1,6 @@
 #pragma once
-// MX-28 servo, firmware 0x1E (model 29), as set up on a DARwIn-OP (reference §4, §5.4).
+// MX-28 servo, firmware 0x1E (model 29), as set up on a DARwIn-OP (docs/dynamixel-cm730-mx28.md §4,
+// §5.4; summary docs/hardware.md).
 //
 //  * EEPROM (addresses < 24) persists across servo-rail power cycles; RAM gets its power-on values
 //    (torque off, goal = present position, TORQUE_LIMIT = MAX_TORQUE, LOCK 0) at every power-up.

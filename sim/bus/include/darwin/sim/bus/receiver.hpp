@@ -3,7 +3,7 @@
 // same, UNCONFIRMED): hunt for FF FF, take ID (a third FF shifts the header by one), LENGTH, then exactly
 // LENGTH more bytes; the packet is delivered complete with its checksum verified or flagged bad (a bad
 // packet is consumed whole, not resynchronised inside, unlike protocols::StreamParser, which is a
-// host-side parser). LENGTH is not checked beyond the impossible 0 and 1 (§1.6 "no effective check").
+// host-side parser). LENGTH is not checked beyond the impossible 0 and 1 (dynamixel-cm730-mx28.md §1.6 "no effective check").
 // A gap longer than the inter-byte timeout (100 ms, TIMEOUT_MILISEC) inside a packet abandons it.
 #include <array>
 #include <cstdint>
