@@ -1,14 +1,12 @@
 #include "walk_config.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
-#include <functional>
-#include <map>
+#include <limits>
 #include <numbers>
-#include <set>
-#include <sstream>
 #include <type_traits>
+#include <vector>
+
+#include "darwin/hil/yaml_config.hpp"
 
 namespace darwin::controller::app {
 
@@ -70,71 +68,42 @@ bool parse_balance_mode(const std::string& text, BalanceMode& mode) {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr BalanceMode kModes[] = {BalanceMode::Preview, BalanceMode::Gyro, BalanceMode::Fuzzy, BalanceMode::Lqr};
 
-struct ConfigError {
-  std::string message;
-};
+namespace yaml = darwin::hil::yaml;
+using yaml::Range;
+using Handler = yaml::Reader::Handler;
 
-std::string where(const YAML::Node& n) {
-  return n.Mark().line >= 0 ? " (line " + std::to_string(n.Mark().line + 1) + ")" : "";
+BalanceMode balance_mode(const yaml::Reader& r, const YAML::Node& v, const std::string& k) {
+  return kModes[r.choice(v, k, {to_string(kModes[0]), to_string(kModes[1]), to_string(kModes[2]), to_string(kModes[3])})];
 }
 
-double number(const YAML::Node& n, const std::string& key) {
-  try {
-    const double v = n.as<double>();
-    if (!std::isfinite(v)) throw ConfigError{key + ": must be a finite number" + where(n)};
-    return v;
-  } catch (const YAML::Exception&) {
-    throw ConfigError{key + ": expected a number, got '" + n.Scalar() + "'" + where(n)};
-  }
-}
-
-std::uint8_t gain(const YAML::Node& n, const std::string& key) {
-  const double v = number(n, key);
-  if (v < 0 || v > 254 || v != std::floor(v)) throw ConfigError{key + ": MX-28 gains are integers 0..254" + where(n)};
-  return static_cast<std::uint8_t>(v);
-}
-
-// Reads a mapping whose keys must all be known.
-void section(const YAML::Node& node, const std::string& name,
-             const std::map<std::string, std::function<void(const YAML::Node&, const std::string&)>>& keys) {
-  if (!node) return;
-  if (!node.IsMap()) throw ConfigError{name + ": expected a mapping" + where(node)};
-  for (const auto& kv : node) {
-    const auto key = kv.first.as<std::string>();
-    const auto full = name.empty() ? key : name + "." + key;
-    const auto it = keys.find(key);
-    if (it == keys.end()) throw ConfigError{"unknown key '" + full + "'" + where(kv.first)};
-    it->second(kv.second, full);
-  }
-}
-
-}  // namespace
-
-std::string load_walk_config(const std::string& path, WalkConfig& c) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    return "cannot read config file '" + path + "'";
-  } catch (const YAML::Exception& e) {
-    return path + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " + e.msg;
-  }
-  if (root.IsNull()) return {};
+// Reads `root` (a whole file) over `c`; throws yaml::Error.
+void read(const yaml::Reader& r, const YAML::Node& root, WalkConfig& c) {
   auto& g = c.generator;
-  auto num = [](double& dst) { return [&dst](const YAML::Node& n, const std::string& k) { dst = number(n, k); }; };
-  auto deg = [](double& dst) { return [&dst](const YAML::Node& n, const std::string& k) { dst = number(n, k) * kDeg; }; };
-  auto u8 = [](std::uint8_t& dst) { return [&dst](const YAML::Node& n, const std::string& k) { dst = gain(n, k); }; };
-  try {
-    section(root, "", {
-      {"period", num(g.preview.model.period)},
-      {"com_height", num(g.preview.model.com_height)},
-      {"preview", [&](const YAML::Node& n, const std::string& k) {
-         section(n, k, {{"horizon", num(g.preview.horizon)}, {"q", num(g.preview.q_error)}, {"r", num(g.preview.r_input)}});
-       }},
-      {"step", [&](const YAML::Node& n, const std::string& k) {
-         auto& pl = g.planner;
-         section(n, k, {{"single_support", num(pl.timing.single_support)},
+  auto num = [&r](double& dst, Range range = {}) -> Handler {
+    return [&r, &dst, range](const YAML::Node& n, const std::string& k) { dst = r.number(n, k, range); };
+  };
+  auto deg = [&r](double& dst, Range range = {}) -> Handler {
+    return [&r, &dst, range](const YAML::Node& n, const std::string& k) { dst = r.number(n, k, range) * kDeg; };
+  };
+  // MX-28 gains are whole numbers 0..254.
+  auto gain = [&r](const YAML::Node& n, const std::string& k) { return static_cast<std::uint8_t>(r.integer(n, k, 0, 254)); };
+  auto u8 = [&gain](std::uint8_t& dst) -> Handler {
+    return [&gain, &dst](const YAML::Node& n, const std::string& k) { dst = gain(n, k); };
+  };
+  auto flag = [&r](bool& dst) -> Handler {
+    return [&r, &dst](const YAML::Node& n, const std::string& k) { dst = r.boolean(n, k); };
+  };
+  r.section(root, "", {
+    {"period", num(g.preview.model.period, Range::above_up_to(0.0, 0.1))},
+    {"com_height", num(g.preview.model.com_height, Range::above(0.0))},
+    {"preview", [&](const YAML::Node& n, const std::string& k) {
+       r.section(n, k, {{"horizon", num(g.preview.horizon)}, {"q", num(g.preview.q_error)}, {"r", num(g.preview.r_input)}});
+     }},
+    {"step", [&](const YAML::Node& n, const std::string& k) {
+       auto& pl = g.planner;
+       r.section(n, k, {{"single_support", num(pl.timing.single_support)},
                         {"double_support", num(pl.timing.double_support)},
                         {"height", num(g.swing.lift_height)},
                         {"swing_alpha", num(g.swing.alpha)},
@@ -146,29 +115,26 @@ std::string load_walk_config(const std::string& path, WalkConfig& c) {
                         {"max_backward", num(pl.limits.max_backward)},
                         {"max_lateral", num(pl.limits.max_lateral)},
                         {"max_turn_deg", deg(pl.limits.max_turn)}});
-       }},
-      {"zmp", [&](const YAML::Node& n, const std::string& k) {
-         section(n, k, {{"delta", num(g.zmp.inward_shift)},
+     }},
+    {"zmp", [&](const YAML::Node& n, const std::string& k) {
+       r.section(n, k, {{"delta", num(g.zmp.inward_shift)},
                         {"transition", [&](const YAML::Node& v, const std::string& kk) {
-                           const auto s = v.as<std::string>();
-                           if (s == "linear") g.zmp.transition = ZmpTransition::Linear;
-                           else if (s == "smooth") g.zmp.transition = ZmpTransition::Smooth;
-                           else throw ConfigError{kk + ": 'linear' or 'smooth', got '" + s + "'" + where(v)};
+                           g.zmp.transition = r.choice(v, kk, {"linear", "smooth"}) == 0 ? ZmpTransition::Linear : ZmpTransition::Smooth;
                          }}});
-       }},
-      {"body", [&](const YAML::Node& n, const std::string& k) {
-         section(n, k, {{"com_offset", [&](const YAML::Node& v, const std::string& kk) {
-                           if (!v.IsSequence() || v.size() != 3) throw ConfigError{kk + ": expected [x, y, z]" + where(v)};
-                           for (int i = 0; i < 3; ++i) g.com_offset[i] = number(v[i], kk);
+     }},
+    {"body", [&](const YAML::Node& n, const std::string& k) {
+       r.section(n, k, {{"com_offset", [&](const YAML::Node& v, const std::string& kk) {
+                           const auto a = r.numbers<3>(v, kk, {}, "3 numbers [x, y, z] (m)");
+                           for (int i = 0; i < 3; ++i) g.com_offset[i] = a[i];
                          }},
                         {"torso_pitch_deg", deg(g.torso_pitch)},
                         {"reach_margin", num(g.reach_margin)}});
-       }},
-      {"gains", [&](const YAML::Node& n, const std::string& k) {
-         section(n, k, {{"leg_p", [&](const YAML::Node& v, const std::string& kk) {
+     }},
+    {"gains", [&](const YAML::Node& n, const std::string& k) {
+       r.section(n, k, {{"leg_p", [&](const YAML::Node& v, const std::string& kk) {
                            if (v.IsSequence()) {
-                             if (v.size() != 6) throw ConfigError{kk + ": a gain or [hip_yaw, hip_roll, hip_pitch, knee, ankle_pitch, ankle_roll]" + where(v)};
-                             for (int i = 0; i < 6; ++i) c.leg_p_joint[i] = gain(v[i], kk);
+                             r.require_sequence(v, kk, "6 gains [hip_yaw, hip_roll, hip_pitch, knee, ankle_pitch, ankle_roll] (or one gain)", 6);
+                             for (std::size_t i = 0; i < 6; ++i) c.leg_p_joint[i] = gain(v[i], yaml::Reader::index(kk, i));
                              c.leg_p_gain = c.leg_p_joint[2];
                            } else {
                              c.leg_p_gain = gain(v, kk);
@@ -176,196 +142,162 @@ std::string load_walk_config(const std::string& path, WalkConfig& c) {
                            }
                          }}, {"leg_i", u8(c.leg_i_gain)}, {"leg_d", u8(c.leg_d_gain)},
                         {"arm_p", u8(c.arm_p_gain)}, {"head_p", u8(c.head_p_gain)}});
-       }},
-      {"compliance", [&](const YAML::Node& n, const std::string& k) {
-         auto& cc = c.compliance;
-         section(n, k, {{"gain", num(cc.gain)},
-                        {"stall_torque", num(c.stall_torque)},
+     }},
+    {"compliance", [&](const YAML::Node& n, const std::string& k) {
+       auto& cc = c.compliance;
+       r.section(n, k, {{"gain", num(cc.gain)},
+                        {"stall_torque", num(c.stall_torque, Range::above(0.0))},
                         {"total_mass", num(cc.total_mass)},
                         {"leg_mass", [&](const YAML::Node& v, const std::string& kk) {
-                           if (!v.IsSequence() || v.size() != 4) throw ConfigError{kk + ": expected [hip, thigh, shank, ankle_foot] (kg)" + where(v)};
-                           for (int i = 0; i < 4; ++i) cc.leg_mass[i] = number(v[i], kk);
+                           const auto a = r.numbers<4>(v, kk, {}, "4 masses [hip, thigh, shank, ankle_foot] (kg)");
+                           for (int i = 0; i < 4; ++i) cc.leg_mass[i] = a[i];
                          }},
                         {"max_offset_deg", deg(cc.max_offset)},
                         {"velocity_gain", num(c.velocity_lead_gain)},
-                        {"no_load_speed", num(c.no_load_speed)}});
-       }},
-      {"swing_feedback", [&](const YAML::Node& n, const std::string& k) {
-         section(n, k, {{"placement", num(c.swing_feedback.placement)}, {"leveling", num(c.swing_feedback.leveling)}});
-       }},
-      {"balance", [&](const YAML::Node& n, const std::string& k) {
-         auto& b = c.balance;
-         auto pair = [](BalanceGains& dst) {
-           return [&dst](const YAML::Node& v, const std::string& kk) {
-             if (!v.IsSequence() || v.size() != 2) throw ConfigError{kk + ": expected [angle_gain, rate_gain]" + where(v)};
-             dst.angle = number(v[0], kk), dst.rate = number(v[1], kk);
-           };
+                        {"no_load_speed", num(c.no_load_speed, Range::above(0.0))}});
+     }},
+    {"swing_feedback", [&](const YAML::Node& n, const std::string& k) {
+       r.section(n, k, {{"placement", num(c.swing_feedback.placement)}, {"leveling", num(c.swing_feedback.leveling)}});
+     }},
+    {"balance", [&](const YAML::Node& n, const std::string& k) {
+       auto& b = c.balance;
+       auto pair = [&r](BalanceGains& dst) -> Handler {
+         return [&r, &dst](const YAML::Node& v, const std::string& kk) {
+           const auto a = r.numbers<2>(v, kk, {}, "2 gains [angle_gain, rate_gain]");
+           dst.angle = a[0], dst.rate = a[1];
          };
-         section(n, k, {{"mode", [&](const YAML::Node& v, const std::string& kk) {
-                           const auto s = v.IsScalar() ? v.Scalar() : std::string();
-                           if (!parse_balance_mode(s, c.balance_mode))
-                             throw ConfigError{kk + ": preview, gyro, fuzzy or lqr, got '" + s + "'" + where(v)};
-                         }},
+       };
+       r.section(n, k, {{"mode", [&](const YAML::Node& v, const std::string& kk) { c.balance_mode = balance_mode(r, v, kk); }},
                         {"hip_roll", pair(b.hip_roll)}, {"ankle_roll", pair(b.ankle_roll)},
                         {"hip_pitch", pair(b.hip_pitch)}, {"knee", pair(b.knee)},
                         {"ankle_pitch", pair(b.ankle_pitch)},
                         {"swing_hip_roll", pair(b.swing_hip_roll)},
                         {"max_offset_deg", deg(b.max_offset)},
-                        {"stance_only", [&](const YAML::Node& v, const std::string& kk) {
-                           try { b.stance_only = v.as<bool>(); } catch (const YAML::Exception&) {
-                             throw ConfigError{kk + ": true or false" + where(v)};
-                           }
-                         }}});
-       }},
-      {"fuzzy", [&](const YAML::Node& n, const std::string& k) {
-         auto& f = c.fuzzy;
-         // Three numbers, each checked against `lo` (strict: > lo, else >= lo).
-         auto triple = [](std::array<double, 3>& dst, double lo, bool strict, const char* what) {
-           return [&dst, lo, strict, what](const YAML::Node& v, const std::string& kk) {
-             if (!v.IsSequence() || v.size() != 3) throw ConfigError{kk + ": expected " + what + where(v)};
-             for (std::size_t i = 0; i < 3; ++i) {
-               const double x = number(v[i], kk);
-               if (strict ? !(x > lo) : !(x >= lo))
-                 throw ConfigError{kk + "[" + std::to_string(i) + "]: must be " + (strict ? "> " : ">= ") + std::to_string(lo) + where(v[i])};
-               dst[i] = x;
-             }
-           };
+                        {"stance_only", flag(b.stance_only)}});
+     }},
+    {"fuzzy", [&](const YAML::Node& n, const std::string& k) {
+       auto& f = c.fuzzy;
+       auto triple = [&r](std::array<double, 3>& dst, Range range, const char* what) -> Handler {
+         return [&r, &dst, range, what](const YAML::Node& v, const std::string& kk) { dst = r.numbers<3>(v, kk, range, what); };
+       };
+       auto axis = [&](FuzzyMemberships& m) -> Handler {
+         return [&](const YAML::Node& v, const std::string& kk) {
+           r.section(v, kk, {{"centre", triple(m.centre, Range::any(), "3 centres [negative, zero, positive] (m/s^2)")},
+                             {"sigma", triple(m.sigma, Range::above(0.0), "3 widths [negative, zero, positive] (m/s^2)")}});
+           if (!(m.centre[0] < m.centre[1] && m.centre[1] < m.centre[2]))
+             r.fail(v["centre"] ? v["centre"] : v, kk + ".centre", "must be strictly increasing (negative < zero < positive)");
          };
-         auto axis = [&](FuzzyMemberships& m) {
-           return [&m, &triple](const YAML::Node& v, const std::string& kk) {
-             section(v, kk, {{"centre", triple(m.centre, -INFINITY, true, "[negative, zero, positive] (m/s^2)")},
-                             {"sigma", triple(m.sigma, 0.0, true, "[negative, zero, positive] (m/s^2)")}});
-             if (!(m.centre[0] < m.centre[1] && m.centre[1] < m.centre[2]))
-               throw ConfigError{kk + ".centre: must be strictly increasing (negative < zero < positive)" + where(v)};
-           };
-         };
-         section(n, k, {{"x", axis(f.x)}, {"y", axis(f.y)},
+       };
+       r.section(n, k, {{"x", axis(f.x)}, {"y", axis(f.y)},
                         {"rule_scale", [&](const YAML::Node& v, const std::string& kk) {
-                           if (!v.IsSequence() || v.size() != 3) throw ConfigError{kk + ": expected 3 rows (a_x negative, zero, positive) of 3 scales (a_y)" + where(v)};
-                           for (std::size_t i = 0; i < 3; ++i) triple(f.rule_scale[i], 0.0, false, "3 scales (a_y negative, zero, positive)")(v[i], kk + "[" + std::to_string(i) + "]");
+                           r.require_sequence(v, kk, "3 rows (a_x negative, zero, positive) of 3 scales (a_y)", 3);
+                           for (std::size_t i = 0; i < 3; ++i)
+                             f.rule_scale[i] = r.numbers<3>(v[i], yaml::Reader::index(kk, i), Range::at_least(0.0),
+                                                            "3 scales (a_y negative, zero, positive)");
                          }},
-                        {"q", triple(f.q, 0.0, false, "[position, velocity, acceleration] weights")},
-                        {"r", [&](const YAML::Node& v, const std::string& kk) {
-                           f.r = number(v, kk);
-                           if (!(f.r > 0)) throw ConfigError{kk + ": must be > 0" + where(v)};
-                         }}});
-         if (!(f.q[0] > 0)) throw ConfigError{k + ".q[0]: the position error weight must be > 0" + where(n)};
-       }},
-      {"upper_body_deg", [&](const YAML::Node& n, const std::string& k) {
-         if (!n.IsMap()) throw ConfigError{k + ": expected a mapping of joint name to degrees" + where(n)};
-         for (const auto& kv : n) {
-           const auto name = kv.first.as<std::string>();
-           int index = -1;
-           for (int i = 0; i < io::kJoints; ++i)
-             if (p::kJointNames[i] == name) index = i;
-           const bool upper = index >= 0 && (index < 6 || index >= 18);
-           if (!upper) throw ConfigError{k + ": '" + name + "' is not an arm or head joint (R_SHOULDER_PITCH .. L_ELBOW, HEAD_PAN, HEAD_TILT)" + where(kv.first)};
-           c.upper_body_pose_rad[index] = number(kv.second, k + "." + name) * kDeg;
-         }
-       }},
-      {"fsr", [&](const YAML::Node& n, const std::string& k) {
-         auto cells = [](std::array<std::array<double, 2>, 4>& dst) {
-           return [&dst](const YAML::Node& v, const std::string& kk) {
-             if (!v.IsSequence() || v.size() != 4) throw ConfigError{kk + ": expected four [x, y] cell positions (FSR1..FSR4)" + where(v)};
-             for (std::size_t i = 0; i < 4; ++i) {
-               if (!v[i].IsSequence() || v[i].size() != 2) throw ConfigError{kk + ": each cell is [x, y] in metres" + where(v[i])};
-               for (std::size_t j = 0; j < 2; ++j) dst[i][j] = number(v[i][j], kk);
-             }
-           };
+                        {"q", [&](const YAML::Node& v, const std::string& kk) {
+                           f.q = r.numbers<3>(v, kk, Range::at_least(0.0), "3 weights [position, velocity, acceleration]");
+                           if (!(f.q[0] > 0)) r.fail(v[0], yaml::Reader::index(kk, 0), "the position error weight must be > 0");
+                         }},
+                        {"r", num(f.r, Range::above(0.0))}});
+     }},
+    {"upper_body_deg", [&](const YAML::Node& n, const std::string& k) {
+       // Arms (IDs 1..6) and head (19, 20): servo angles in degrees.
+       std::vector<std::pair<std::string, Handler>> joints;
+       for (int i = 0; i < io::kJoints; ++i)
+         if (i < 6 || i >= 18) joints.emplace_back(std::string(p::kJointNames[i]), deg(c.upper_body_pose_rad[i]));
+       r.section(n, k, joints);
+     }},
+    {"fsr", [&](const YAML::Node& n, const std::string& k) {
+       auto cells = [&r](std::array<std::array<double, 2>, 4>& dst) -> Handler {
+         return [&r, &dst](const YAML::Node& v, const std::string& kk) {
+           r.require_sequence(v, kk, "four [x, y] cell positions (FSR1..FSR4)", 4);
+           for (std::size_t i = 0; i < 4; ++i) dst[i] = r.numbers<2>(v[i], yaml::Reader::index(kk, i), {}, "[x, y] in metres");
          };
-         section(n, k, {{"cells_left_m", cells(c.fsr.left_cells)}, {"cells_right_m", cells(c.fsr.right_cells)},
+       };
+       r.section(n, k, {{"cells_left_m", cells(c.fsr.left_cells)}, {"cells_right_m", cells(c.fsr.right_cells)},
                         {"min_total_newton", num(c.fsr.min_total_newton)}});
-       }},
-      {"imu", [&](const YAML::Node& n, const std::string& k) {
-         // Three numbers (CM730 channels X, Y, Z) in [lo, hi].
-         auto counts3 = [](std::array<double, 3>& dst, double lo, double hi) {
-           return [&dst, lo, hi](const YAML::Node& v, const std::string& kk) {
-             if (!v.IsSequence() || v.size() != 3) throw ConfigError{kk + ": expected [x, y, z] (counts)" + where(v)};
-             for (std::size_t i = 0; i < 3; ++i) {
-               const double x = number(v[i], kk);
-               if (!(x >= lo && x <= hi))
-                 throw ConfigError{kk + "[" + std::to_string(i) + "]: must be in [" + std::to_string(static_cast<int>(lo)) + ", " +
-                                   std::to_string(static_cast<int>(hi)) + "]" + where(v[i])};
-               dst[i] = x;
-             }
-           };
-         };
-         section(n, k, {{"gyro_zero_counts", counts3(c.imu.gyro_zero, 0, 1023)},
-                        {"accel_zero_counts", counts3(c.imu.accel_zero, 0, 1023)},
-                        {"accel_counts_per_g", counts3(c.imu.accel_counts_per_g, 1, 1023)},
-                        {"gyro_dps_per_count", num(c.imu.gyro.dps_per_count)},
+     }},
+    {"imu", [&](const YAML::Node& n, const std::string& k) {
+       // Three numbers (CM730 channels X, Y, Z) in `range`.
+       auto counts3 = [&r](std::array<double, 3>& dst, Range range) -> Handler {
+         return [&r, &dst, range](const YAML::Node& v, const std::string& kk) { dst = r.numbers<3>(v, kk, range, "[x, y, z] (counts)"); };
+       };
+       r.section(n, k, {{"gyro_zero_counts", counts3(c.imu.gyro_zero, Range::closed(0, 1023))},
+                        {"accel_zero_counts", counts3(c.imu.accel_zero, Range::closed(0, 1023))},
+                        {"accel_counts_per_g", counts3(c.imu.accel_counts_per_g, Range::closed(1, 1023))},
+                        {"gyro_dps_per_count", num(c.imu.gyro.dps_per_count, Range::above(0.0))},
                         {"accel_z_sign", [&](const YAML::Node& v, const std::string& kk) {
-                           const double s = number(v, kk);
-                           if (s != 1 && s != -1) throw ConfigError{kk + ": +1 or -1" + where(v)};
+                           const double s = r.number(v, kk);
+                           if (s != 1 && s != -1) r.fail(v, kk, "must be +1 or -1, got " + yaml::format_number(s));
                            c.imu.accel_z_sign = static_cast<int>(s);
                          }}});
-       }},
-      {"startup", [&](const YAML::Node& n, const std::string& k) {
-         auto& sc = c.startup_checks;
-         // A whole number in [lo, hi].
-         auto whole = [](auto& dst, double lo, double hi) {
-           return [&dst, lo, hi](const YAML::Node& v, const std::string& kk) {
-             const double x = number(v, kk);
-             if (x < lo || x > hi || x != std::floor(x))
-               throw ConfigError{kk + ": a whole number in [" + std::to_string(static_cast<long>(lo)) + ", " +
-                                 std::to_string(static_cast<long>(hi)) + "]" + where(v)};
-             dst = static_cast<std::remove_reference_t<decltype(dst)>>(x);
-           };
+     }},
+    {"startup", [&](const YAML::Node& n, const std::string& k) {
+       auto& sc = c.startup_checks;
+       auto whole = [&r](auto& dst, long long lo, long long hi) -> Handler {
+         return [&r, &dst, lo, hi](const YAML::Node& v, const std::string& kk) {
+           dst = static_cast<std::remove_reference_t<decltype(dst)>>(r.integer(v, kk, lo, hi));
          };
-         section(n, k, {{"move_time", num(c.startup_move_time)}, {"settle_time", num(c.startup_settle_time)},
-                        {"checks", [&](const YAML::Node& v, const std::string& kk) {
-                           try { sc.enabled = v.as<bool>(); } catch (const YAML::Exception&) {
-                             throw ConfigError{kk + ": true or false" + where(v)};
-                           }
-                         }},
-                        {"min_voltage_v", num(sc.min_voltage_v)},
+       };
+       r.section(n, k, {{"move_time", num(c.startup_move_time, Range::at_least(0.0))},
+                        {"settle_time", num(c.startup_settle_time, Range::at_least(0.0))},
+                        {"checks", flag(sc.enabled)},
+                        {"min_voltage_v", num(sc.min_voltage_v, Range{0.0, 25.0, false, true})},
                         {"cm730_model", whole(sc.cm730_model, 0, 65535)},
                         {"servo_model", whole(sc.servo_model, 0, 65535)},
                         {"min_servo_firmware", whole(sc.min_servo_firmware, 0, 255)}});
-       }},
-      {"buttons", [&](const YAML::Node& n, const std::string& k) {
-         auto bit = [](int& dst) {
-           return [&dst](const YAML::Node& v, const std::string& kk) {
-             const double x = number(v, kk);
-             if (x < 0 || x > 7 || x != std::floor(x)) throw ConfigError{kk + ": a bit number 0..7" + where(v)};
-             dst = static_cast<int>(x);
-           };
-         };
-         section(n, k, {{"mode_bit", bit(c.buttons.mode_bit)}, {"start_bit", bit(c.buttons.start_bit)},
+     }},
+    {"buttons", [&](const YAML::Node& n, const std::string& k) {
+       auto bit = [&r](int& dst) -> Handler {
+         return [&r, &dst](const YAML::Node& v, const std::string& kk) { dst = static_cast<int>(r.integer(v, kk, 0, 7)); };
+       };
+       r.section(n, k, {{"mode_bit", bit(c.buttons.mode_bit)}, {"start_bit", bit(c.buttons.start_bit)},
                         {"modes", [&](const YAML::Node& v, const std::string& kk) {
-                           if (!v.IsSequence() || v.size() == 0)
-                             throw ConfigError{kk + ": a non-empty list of balance modes" + where(v)};
+                           if (!v.IsSequence() || v.size() == 0) r.fail(v, kk, "expected a non-empty list of balance modes");
                            c.buttons.modes.clear();
-                           for (const auto& m : v) {
-                             BalanceMode mode{};
-                             const auto s = m.IsScalar() ? m.Scalar() : std::string();
-                             if (!parse_balance_mode(s, mode))
-                               throw ConfigError{kk + ": preview, gyro, fuzzy or lqr, got '" + s + "'" + where(m)};
-                             c.buttons.modes.push_back(mode);
-                           }
+                           for (std::size_t i = 0; i < v.size(); ++i)
+                             c.buttons.modes.push_back(balance_mode(r, v[i], yaml::Reader::index(kk, i)));
                          }}});
-       }},
-      {"safety", [&](const YAML::Node& n, const std::string& k) {
-         section(n, k, {{"fall_tilt_deg", deg(c.fall_tilt_rad)},
-                        {"stop_timeout", num(c.stop_timeout)},
-                        {"tilt_filter_time_constant", num(c.tilt_filter_time_constant)},
+     }},
+    {"safety", [&](const YAML::Node& n, const std::string& k) {
+       r.section(n, k, {{"fall_tilt_deg", deg(c.fall_tilt_rad, Range::above(0.0))},
+                        {"stop_timeout", num(c.stop_timeout, Range::above(0.0))},
+                        {"tilt_filter_time_constant", num(c.tilt_filter_time_constant, Range::above(0.0))},
                         {"max_consecutive_bus_failures", [&](const YAML::Node& v, const std::string& kk) {
-                           const double x = number(v, kk);
-                           if (x < 1 || x != std::floor(x)) throw ConfigError{kk + ": a whole number >= 1" + where(v)};
-                           c.faults.bus_failures = static_cast<int>(x);
+                           c.faults.bus_failures = static_cast<int>(r.integer(v, kk, 1, std::numeric_limits<int>::max()));
                          }},
                         {"alarm_torque_limit", num(c.faults.alarm_torque_limit)},
                         {"alarm_gain_scale", num(c.faults.alarm_gain_scale)},
-                        {"max_goal_rate", num(c.max_goal_rate)}});
-       }},
-    });
-    c.fuzzy.model = g.preview.model;
-  } catch (const ConfigError& e) {
-    return path + ": " + e.message;
+                        {"max_goal_rate", num(c.max_goal_rate, Range::above(0.0))}});
+     }},
+  });
+  c.fuzzy.model = g.preview.model;
+}
+
+}  // namespace
+
+std::string parse_walk_config(const std::string& text, const std::string& name, WalkConfig& config) {
+  const yaml::Reader r(name);
+  try {
+    const YAML::Node root = yaml::parse(text, name);
+    if (!root.IsNull()) read(r, root, config);  // an empty file changes nothing
+  } catch (const yaml::Error& e) {
+    return e.what();
   } catch (const YAML::Exception& e) {
-    return path + ": " + e.msg + " (line " + std::to_string(e.mark.line + 1) + ")";
+    return r.convert(e).what();
   }
   return {};
+}
+
+std::string load_walk_config(const std::string& path, WalkConfig& config) {
+  std::string text;
+  try {
+    text = yaml::read_file(path);
+  } catch (const yaml::Error& e) {
+    return e.what();
+  }
+  return parse_walk_config(text, path, config);
 }
 
 std::string validate(const WalkConfig& c) {

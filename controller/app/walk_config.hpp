@@ -1,7 +1,7 @@
 #pragma once
 // darwin-walk's configuration: every parameter of the pattern generator and of the robot I/O, loaded
 // from YAML (assets/controller/default.yaml documents each key). Unknown keys are errors (a typo must
-// not silently fall back to a default); every error names the key and its line.
+// not silently fall back to a default); every error names the file, the line and the key.
 #include <array>
 #include <string>
 #include <vector>
@@ -82,8 +82,11 @@ struct WalkConfig {
 };
 
 // Loads `path` over the defaults. Returns an empty string on success, else one line saying what is
-// wrong (file, key, line).
+// wrong: "FILE:LINE:COLUMN: 'key.path': what" (hil/yaml_config.hpp), or "FILE: cannot open file (...)".
+// On an error `config` may be partly loaded.
 std::string load_walk_config(const std::string& path, WalkConfig& config);
+// The same from the text of a file; `name` is the file name the messages use.
+std::string parse_walk_config(const std::string& text, const std::string& name, WalkConfig& config);
 // Range checks that the pattern generator does not do itself.
 std::string validate(const WalkConfig& config);
 

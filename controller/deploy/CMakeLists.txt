@@ -43,7 +43,7 @@ set_target_properties(yaml-cpp PROPERTIES IMPORTED_LOCATION "${DARWIN_YAML_CPP_S
 add_subdirectory(${DARWIN_ROOT}/protocols protocols EXCLUDE_FROM_ALL)
 add_subdirectory(${DARWIN_ROOT}/hil hil EXCLUDE_FROM_ALL)
 add_subdirectory(${DARWIN_ROOT}/controller controller EXCLUDE_FROM_ALL)
-set_target_properties(darwin_protocols darwin_hil PROPERTIES POSITION_INDEPENDENT_CODE OFF)
+set_target_properties(darwin_protocols darwin_hil darwin_yaml_config PROPERTIES POSITION_INDEPENDENT_CODE OFF)
 
 add_custom_target(static_binaries ALL)
 add_dependencies(static_binaries darwin-walk dxl)

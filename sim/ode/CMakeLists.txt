@@ -15,6 +15,6 @@ add_library(darwin_sim_ode
 target_include_directories(darwin_sim_ode PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(darwin_sim_ode
   PUBLIC darwin_sim_plant_api Eigen3::Eigen
-  PRIVATE PkgConfig::ODE PkgConfig::URDFDOM yaml-cpp)
+  PRIVATE PkgConfig::ODE PkgConfig::URDFDOM darwin_yaml_config)
 target_compile_definitions(darwin_sim_ode PRIVATE
   DARWIN_SIM_ODE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")

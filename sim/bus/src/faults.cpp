@@ -1,13 +1,11 @@
 #include "darwin/sim/bus/faults.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include <charconv>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
+#include "darwin/hil/yaml_config.hpp"
 #include "darwin/protocols/packet.hpp"
+#include "darwin/sim/plant.hpp"
 
 namespace darwin::sim {
 
@@ -40,53 +38,13 @@ bool to_id(std::string_view s, std::uint8_t& out) {
   return true;
 }
 
-std::string where(const std::string& origin, const YAML::Node& node) {
-  const auto m = node.Mark();
-  if (m.line < 0) return origin;
-  return origin + ":" + std::to_string(m.line + 1);
-}
-
-[[noreturn]] void fail(const std::string& origin, const YAML::Node& node, const std::string& msg) {
-  throw FaultConfigError(where(origin, node) + ": " + msg);
-}
-
-double number(const std::string& origin, const YAML::Node& node, const std::string& key, double lo, double hi) {
-  double v = 0;
-  if (!node.IsScalar() || !to_double(node.Scalar(), v))
-    fail(origin, node, "'" + key + "' must be a number");
-  if (v < lo || v > hi) {
-    std::ostringstream os;
-    os << "'" << key << "' = " << v << " is out of range [" << lo << ", " << hi << "]";
-    fail(origin, node, os.str());
-  }
-  return v;
-}
-
-void check_keys(const std::string& origin, const YAML::Node& map, std::initializer_list<const char*> allowed,
-                const std::string& context) {
-  if (!map.IsMap()) fail(origin, map, context + " must be a mapping");
-  for (const auto& kv : map) {
-    const std::string key = kv.first.as<std::string>();
-    bool ok = false;
-    for (const char* a : allowed) ok = ok || key == a;
-    if (!ok) {
-      std::string list;
-      for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      fail(origin, kv.first, "unknown key '" + key + "' in " + context + " (expected " + list + ")");
-    }
-  }
-}
-
-void read_link(const std::string& origin, const YAML::Node& node, LinkFaults& out, const std::string& context,
-               bool with_id) {
-  if (with_id)
-    check_keys(origin, node, {"id", "drop", "bit_error_rate", "delay_ms"}, context);
-  else
-    check_keys(origin, node, {"drop", "bit_error_rate", "delay_ms"}, context);
-  if (node["drop"]) out.drop = number(origin, node["drop"], "drop", 0.0, 1.0);
-  if (node["bit_error_rate"]) out.bit_error_rate = number(origin, node["bit_error_rate"], "bit_error_rate", 0.0, 1.0);
+// Link faults of `all` or of a `devices` entry: drop, bit_error_rate, delay_ms.
+void read_link(const hil::yaml::Reader& r, const YAML::Node& node, const std::string& path, LinkFaults& out) {
+  using hil::yaml::Range;
+  if (node["drop"]) out.drop = r.number(node["drop"], path + ".drop", Range::closed(0.0, 1.0));
+  if (node["bit_error_rate"]) out.bit_error_rate = r.number(node["bit_error_rate"], path + ".bit_error_rate", Range::closed(0.0, 1.0));
   if (node["delay_ms"])
-    out.delay = BusTime(static_cast<std::int64_t>(std::llround(number(origin, node["delay_ms"], "delay_ms", 0.0, 60000.0) * 1e6)));
+    out.delay = BusTime(static_cast<std::int64_t>(std::llround(r.number(node["delay_ms"], path + ".delay_ms", Range::closed(0.0, 60000.0)) * 1e6)));
 }
 
 }  // namespace
@@ -126,12 +84,12 @@ std::uint8_t parse_error_bits(std::string_view text) {
   return bits;
 }
 
-std::pair<std::uint8_t, double> parse_id_value(std::string_view spec, std::string_view what) {
+std::pair<std::uint8_t, double> parse_id_value(std::string_view spec) {
   const auto eq = spec.find('=');
   std::uint8_t id = 0;
   double v = 0;
   if (eq == std::string_view::npos || !to_id(spec.substr(0, eq), id) || !to_double(spec.substr(eq + 1), v))
-    throw FaultConfigError(std::string(what) + ": expected ID=VALUE (ID 0..253), got '" + std::string(spec) + "'");
+    throw FaultConfigError("expected ID=VALUE (ID 0..253), got '" + std::string(spec) + "'");
   return {id, v};
 }
 
@@ -141,100 +99,99 @@ ServoErrorEvent parse_servo_error(std::string_view spec) {
   const auto at = s.find('@');
   ServoErrorEvent ev;
   if (colon == std::string::npos || at == std::string::npos || at < colon || !to_id(std::string_view(s).substr(0, colon), ev.id))
-    throw FaultConfigError("--servo-error: expected ID:ERRORS@SECONDS[+DURATION] (e.g. 7:overload@2.5), got '" + s + "'");
-  try {
-    ev.bits = parse_error_bits(std::string_view(s).substr(colon + 1, at - colon - 1));
-  } catch (const FaultConfigError& e) {
-    throw FaultConfigError(std::string("--servo-error: ") + e.what());
-  }
+    throw FaultConfigError("expected ID:ERRORS@SECONDS[+DURATION] (e.g. 7:overload@2.5), got '" + s + "'");
+  if (ev.id < 1 || ev.id > kServoCount) throw FaultConfigError("'" + s + "': servo ID must be 1..20");
+  ev.bits = parse_error_bits(std::string_view(s).substr(colon + 1, at - colon - 1));
   std::string_view time = std::string_view(s).substr(at + 1);
   const auto plus = time.find('+');
   double t = 0, d = 0;
   if (!to_double(time.substr(0, plus), t) || t < 0)
-    throw FaultConfigError("--servo-error: bad time in '" + s + "' (seconds of simulated time, >= 0)");
+    throw FaultConfigError("bad time in '" + s + "' (seconds of simulated time, >= 0)");
   ev.at_s = t;
   if (plus != std::string_view::npos) {
     if (!to_double(time.substr(plus + 1), d) || d <= 0)
-      throw FaultConfigError("--servo-error: bad duration in '" + s + "' (seconds, > 0)");
+      throw FaultConfigError("bad duration in '" + s + "' (seconds, > 0)");
     ev.duration_s = d;
   }
   return ev;
 }
 
 FaultPlan parse_fault_yaml(const std::string& text, const std::string& origin) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw FaultConfigError(origin + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  }
+  using hil::yaml::Range;
+  const hil::yaml::Reader r(origin);
   FaultPlan plan;
-  if (root.IsNull()) return plan;
   try {
-    check_keys(origin, root, {"seed", "all", "devices", "events"}, "the faults file");
-    if (root["seed"]) {
-      const auto& n = root["seed"];
-      std::uint64_t seed = 0;
-      const std::string t = n.IsScalar() ? n.Scalar() : "";
-      const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), seed);
-      if (t.empty() || ec != std::errc{} || ptr != t.data() + t.size()) fail(origin, n, "'seed' must be a non-negative integer");
-      plan.seed = seed;
+    const YAML::Node root = hil::yaml::parse(text, origin);
+    if (root.IsNull()) return plan;  // an empty file: no faults
+    r.check_keys(root, "", {"seed", "all", "devices", "events"});
+    if (root["seed"]) plan.seed = r.unsigned_integer(root["seed"], "seed");
+    if (const YAML::Node all = root["all"]) {
+      r.check_keys(all, "all", {"drop", "bit_error_rate", "delay_ms"});
+      read_link(r, all, "all", plan.all);
     }
-    if (root["all"]) read_link(origin, root["all"], plan.all, "'all'", false);
-    if (const auto devs = root["devices"]) {
-      if (!devs.IsSequence()) fail(origin, devs, "'devices' must be a list of {id: N, ...}");
-      for (const auto& d : devs) {
-        if (!d.IsMap() || !d["id"]) fail(origin, d, "each entry of 'devices' needs an 'id'");
-        std::uint8_t id = 0;
-        if (!d["id"].IsScalar() || !to_id(d["id"].Scalar(), id)) fail(origin, d["id"], "'id' must be 0..253");
-        read_link(origin, d, plan.device(id), "a 'devices' entry", true);
+    if (const YAML::Node devs = root["devices"]) {
+      r.require_sequence(devs, "devices", "devices {id: N, drop: P, ...}");
+      for (std::size_t i = 0; i < devs.size(); ++i) {
+        const std::string path = hil::yaml::Reader::index("devices", i);
+        const YAML::Node d = devs[i];
+        r.check_keys(d, path, {"id", "drop", "bit_error_rate", "delay_ms"});
+        const auto id = static_cast<std::uint8_t>(r.integer(r.required(d, path, "id"), path + ".id", 0, p::kMaxDeviceId));
+        read_link(r, d, path, plan.device(id));
       }
     }
-    if (const auto evs = root["events"]) {
-      if (!evs.IsSequence()) fail(origin, evs, "'events' must be a list");
-      for (const auto& e : evs) {
-        if (!e.IsMap() || !e["at"]) fail(origin, e, "each event needs 'at' (seconds of simulated time)");
-        const double at = number(origin, e["at"], "at", 0.0, 1e9);
+    if (const YAML::Node evs = root["events"]) {
+      r.require_sequence(evs, "events", "events {at: SECONDS, servo: ID, error: ...} or {at: SECONDS, power_cut: true}");
+      for (std::size_t i = 0; i < evs.size(); ++i) {
+        const std::string path = hil::yaml::Reader::index("events", i);
+        const YAML::Node e = evs[i];
+        r.require_map(e, path);
         if (e["power_cut"]) {
-          check_keys(origin, e, {"at", "power_cut"}, "a power_cut event");
-          if (!e["power_cut"].IsScalar() || e["power_cut"].Scalar() != "true")
-            fail(origin, e["power_cut"], "'power_cut' must be true");
+          r.check_keys(e, path, {"at", "power_cut"});
+          const double at = r.number(r.required(e, path, "at"), path + ".at", Range::closed(0.0, 1e9));
+          if (!r.boolean(e["power_cut"], path + ".power_cut")) r.fail(e["power_cut"], path + ".power_cut", "must be true (or leave the event out)");
           plan.power_cuts.push_back({at});
           continue;
         }
-        check_keys(origin, e, {"at", "servo", "error", "duration"}, "a servo error event");
+        r.check_keys(e, path, {"at", "servo", "error", "duration"});
         ServoErrorEvent ev;
-        ev.at_s = at;
-        if (!e["servo"] || !e["servo"].IsScalar() || !to_id(e["servo"].Scalar(), ev.id))
-          fail(origin, e, "a servo error event needs 'servo: ID' (or 'power_cut: true')");
-        if (!e["error"]) fail(origin, e, "a servo error event needs 'error' (voltage, overheat, overload)");
+        ev.at_s = r.number(r.required(e, path, "at"), path + ".at", Range::closed(0.0, 1e9));
+        if (!e["servo"]) r.fail(e, path, "an event needs 'servo: ID' and 'error' (or 'power_cut: true')");
+        ev.id = static_cast<std::uint8_t>(r.integer(e["servo"], path + ".servo", 1, kServoCount));
+        const YAML::Node err = r.required(e, path, "error");
         std::string names;
-        if (e["error"].IsSequence()) {
-          for (const auto& n : e["error"]) names += (names.empty() ? "" : ",") + n.as<std::string>();
+        if (err.IsSequence()) {
+          for (std::size_t k = 0; k < err.size(); ++k) {
+            if (k > 0) names += ',';
+            names += r.string(err[k], hil::yaml::Reader::index(path + ".error", k));
+          }
         } else {
-          names = e["error"].as<std::string>();
+          names = r.string(err, path + ".error");
         }
         try {
           ev.bits = parse_error_bits(names);
-        } catch (const FaultConfigError& err) {
-          fail(origin, e["error"], err.what());
+        } catch (const FaultConfigError& bad) {
+          r.fail(err, path + ".error", bad.what());
         }
-        if (e["duration"]) ev.duration_s = number(origin, e["duration"], "duration", 1e-9, 1e9);
+        if (e["duration"]) ev.duration_s = r.number(e["duration"], path + ".duration", Range::above_up_to(0.0, 1e9));
         plan.servo_errors.push_back(ev);
       }
     }
+  } catch (const hil::yaml::Error& e) {
+    throw FaultConfigError(e.what());
   } catch (const YAML::Exception& e) {
-    throw FaultConfigError(origin + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    throw FaultConfigError(r.convert(e).what());
   }
   return plan;
 }
 
 FaultPlan load_fault_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw FaultConfigError(path + ": cannot open faults file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_fault_yaml(ss.str(), path);
+  std::string text;
+  try {
+    text = hil::yaml::read_file(path);
+  } catch (const hil::yaml::Error& e) {
+    throw FaultConfigError(e.what());
+  }
+  return parse_fault_yaml(text, path);
 }
 
 FaultInjector::FaultInjector(FaultPlan plan) : plan_(std::move(plan)), rng_(plan_.seed) {

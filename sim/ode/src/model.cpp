@@ -11,7 +11,7 @@
 #include <map>
 #include <sstream>
 
-#include "yaml_util.hpp"
+#include "darwin/hil/yaml_config.hpp"
 
 #ifndef DARWIN_SIM_ODE_ASSETS_DIR
 #define DARWIN_SIM_ODE_ASSETS_DIR "assets"
@@ -19,6 +19,8 @@
 
 namespace darwin::sim::ode {
 namespace {
+
+namespace yaml = darwin::hil::yaml;
 
 // Collects urdfdom's console messages so that a parse failure can say why.
 class CaptureHandler : public console_bridge::OutputHandler {
@@ -254,19 +256,17 @@ std::optional<RobotModel> load_robot_model(const std::string& urdf_path, const s
 
   // Servo map.
   try {
-    yaml::Reader r(servo_map_path);
+    const yaml::Reader r(servo_map_path);
     const YAML::Node root = yaml::load_file(servo_map_path);
     r.check_keys(root, "", {"servos", "trunk_link", "feet", "imu"});
     const YAML::Node servos = r.required(root, "", "servos");
-    if (!servos.IsSequence() || servos.size() != kServoCount)
-      r.fail(servos, "servos", "expected a list of " + std::to_string(kServoCount) + " servos");
+    r.require_sequence(servos, "servos", std::to_string(kServoCount) + " servos", kServoCount);
     std::array<bool, kServoCount> seen{};
     for (size_t k = 0; k < servos.size(); ++k) {
       const std::string path = "servos[" + std::to_string(k) + "]";
       const YAML::Node s = servos[k];
       r.check_keys(s, path, {"id", "name", "joint", "sign", "offset_rad"});
-      const long id = r.integer(r.required(s, path, "id"), path + ".id");
-      if (id < 1 || id > kServoCount) r.fail(s["id"], path + ".id", "servo ID must be 1..20");
+      const long long id = r.integer(r.required(s, path, "id"), path + ".id", 1, kServoCount);
       if (seen[id - 1]) r.fail(s["id"], path + ".id", "duplicate servo ID");
       seen[id - 1] = true;
       ServoMapEntry e;
@@ -313,7 +313,7 @@ std::optional<RobotModel> load_robot_model(const std::string& urdf_path, const s
     fail(error, e.what());
     return std::nullopt;
   } catch (const YAML::Exception& e) {
-    fail(error, servo_map_path + ": " + e.what());
+    fail(error, yaml::Reader(servo_map_path).convert(e).what());
     return std::nullopt;
   }
   return model;
@@ -339,7 +339,7 @@ bool apply_torso_com_variant(RobotModel& model, const std::string& path, const s
   } catch (const yaml::Error& e) {
     return fail(error, e.what());
   } catch (const YAML::Exception& e) {
-    return fail(error, path + ": " + e.what());
+    return fail(error, yaml::Reader(path).convert(e).what());
   }
 }
 

@@ -3,10 +3,13 @@
 #include <cmath>
 #include <sstream>
 
-#include "yaml_util.hpp"
+#include "darwin/hil/yaml_config.hpp"
 
 namespace darwin::sim::ode {
 namespace {
+
+namespace yaml = darwin::hil::yaml;
+using yaml::Range;
 
 Eigen::Vector3d to_vec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
 
@@ -23,21 +26,19 @@ const char* const kHoldPoseNames = "upright, upside_down, on_back, on_front, on_
 HoldSegment parse_hold(const YAML::Node& n, const std::string& path, const yaml::Reader& r) {
   r.check_keys(n, path, {"time", "duration", "move", "ramp", "pose", "rpy_deg", "turn", "height"});
   HoldSegment h;
-  h.start_s = r.number(r.required(n, path, "time"), path + ".time");
-  if (!(h.start_s >= 0.0)) r.fail(n["time"], path + ".time", "must be >= 0");
-  h.duration_s = r.number(r.required(n, path, "duration"), path + ".duration");
-  if (!(h.duration_s > 0.0)) r.fail(n["duration"], path + ".duration", "must be > 0");
+  h.start_s = r.number(r.required(n, path, "time"), path + ".time", Range::at_least(0.0));
+  h.duration_s = r.number(r.required(n, path, "duration"), path + ".duration", Range::above(0.0));
   h.move_s = h.duration_s;
   if (n["move"]) {
     h.move_s = r.number(n["move"], path + ".move");
     if (!(h.move_s > 0.0 && h.move_s <= h.duration_s))
-      r.fail(n["move"], path + ".move", "must be > 0 and at most the duration (" + std::to_string(h.duration_s) + " s)");
+      r.fail(n["move"], path + ".move", "must be > 0 and at most the duration (" + yaml::format_number(h.duration_s) + " s), got " + yaml::format_number(h.move_s));
   }
   h.ramp_s = hold_default_ramp_s(h.move_s);
   if (n["ramp"]) {
     h.ramp_s = r.number(n["ramp"], path + ".ramp");
     if (!(h.ramp_s >= 0.0 && h.ramp_s <= 0.5 * h.move_s + 1e-12))
-      r.fail(n["ramp"], path + ".ramp", "must be >= 0 and at most half the move (" + std::to_string(0.5 * h.move_s) + " s)");
+      r.fail(n["ramp"], path + ".ramp", "must be >= 0 and at most half the move (" + yaml::format_number(0.5 * h.move_s) + " s), got " + yaml::format_number(h.ramp_s));
   }
   const int motions = (n["pose"] ? 1 : 0) + (n["rpy_deg"] ? 1 : 0) + (n["turn"] ? 1 : 0);
   if (motions > 1) r.fail(n, path, "pose, rpy_deg and turn exclude each other (one motion per segment)");
@@ -59,21 +60,13 @@ HoldSegment parse_hold(const YAML::Node& n, const std::string& path, const yaml:
   if (const YAML::Node t = n["turn"]) {
     const std::string tp = path + ".turn";
     r.check_keys(t, tp, {"axis", "angle_deg"});
-    const std::string axis = r.string(r.required(t, tp, "axis"), tp + ".axis");
-    if (axis == "x") h.turn_axis = 0;
-    else if (axis == "y") h.turn_axis = 1;
-    else if (axis == "z") h.turn_axis = 2;
-    else r.fail(t["axis"], tp + ".axis", "expected x, y or z (the trunk's own axis), got '" + axis + "'");
-    const double deg = r.number(r.required(t, tp, "angle_deg"), tp + ".angle_deg");
-    if (!(std::abs(deg) > 0.0 && std::abs(deg) <= 3600.0))
-      r.fail(t["angle_deg"], tp + ".angle_deg", "must be non-zero and within +-3600 degrees");
+    h.turn_axis = static_cast<int>(r.choice(r.required(t, tp, "axis"), tp + ".axis", {"x", "y", "z"}));  // the trunk's own axes
+    const double deg = r.number(r.required(t, tp, "angle_deg"), tp + ".angle_deg", Range::closed(-3600.0, 3600.0));
+    if (deg == 0.0) r.fail(t["angle_deg"], tp + ".angle_deg", "must not be 0 (a turn of zero degrees)");
     h.motion = HoldSegment::Motion::Turn;
     h.turn_rad = deg * kDeg;
   }
-  if (const YAML::Node z = n["height"]) {
-    h.height_m = r.number(z, path + ".height");
-    if (!(*h.height_m > 0.0 && *h.height_m <= 5.0)) r.fail(z, path + ".height", "must be in (0, 5] m");
-  }
+  if (const YAML::Node z = n["height"]) h.height_m = r.number(z, path + ".height", Range::above_up_to(0.0, 5.0));  // m
   return h;
 }
 
@@ -84,20 +77,14 @@ Scenario parse(const YAML::Node& root, const yaml::Reader& r) {
   r.check_keys(root, "", {"name", "end_time", "start_pose", "model", "ground", "extra_trunk_mass", "pushes", "buttons", "held"});
   if (root["name"]) s.name = r.string(root["name"], "name");
   if (root["end_time"]) {
-    s.end_time_s = r.number(root["end_time"], "end_time");
-    if (!(s.end_time_s > 0.0)) r.fail(root["end_time"], "end_time", "must be > 0");
+    s.end_time_s = r.number(root["end_time"], "end_time", Range::above(0.0));
   }
   if (const YAML::Node sp = root["start_pose"]) {
     r.check_keys(sp, "start_pose", {"counts", "servo_power", "torque_on"});
     if (const YAML::Node c = sp["counts"]) {
-      if (!c.IsSequence() || c.size() != kServoCount)
-        r.fail(c, "start_pose.counts", "expected a list of 20 servo values (IDs 1..20)");
-      for (int i = 0; i < kServoCount; ++i) {
-        const std::string path = "start_pose.counts[" + std::to_string(i) + "]";
-        const long v = r.integer(c[i], path);
-        if (v < 0 || v > 4095) r.fail(c[i], path, "servo value must be 0..4095");
-        s.start_counts[i] = static_cast<int>(v);
-      }
+      r.require_sequence(c, "start_pose.counts", "20 servo values (IDs 1..20)", kServoCount);
+      for (int i = 0; i < kServoCount; ++i)
+        s.start_counts[i] = static_cast<int>(r.integer(c[i], yaml::Reader::index("start_pose.counts", i), 0, 4095));
     }
     if (sp["servo_power"]) s.servo_power = r.boolean(sp["servo_power"], "start_pose.servo_power");
     if (sp["torque_on"]) s.torque_on = r.boolean(sp["torque_on"], "start_pose.torque_on");
@@ -109,8 +96,7 @@ Scenario parse(const YAML::Node& root, const yaml::Reader& r) {
   if (const YAML::Node g = root["ground"]) {
     r.check_keys(g, "ground", {"slope_deg", "slope_axis"});
     if (g["slope_deg"]) {
-      const double deg = r.number(g["slope_deg"], "ground.slope_deg");
-      if (std::abs(deg) >= 45.0) r.fail(g["slope_deg"], "ground.slope_deg", "must be within +-45 degrees");
+      const double deg = r.number(g["slope_deg"], "ground.slope_deg", Range{-45.0, 45.0, true, true});
       s.slope_rad = deg * M_PI / 180.0;
     }
     if (g["slope_axis"]) {
@@ -121,48 +107,39 @@ Scenario parse(const YAML::Node& root, const yaml::Reader& r) {
   }
   if (const YAML::Node m = root["extra_trunk_mass"]) {
     r.check_keys(m, "extra_trunk_mass", {"mass", "position"});
-    s.extra_trunk_mass_kg = r.number(r.required(m, "extra_trunk_mass", "mass"), "extra_trunk_mass.mass");
-    if (s.extra_trunk_mass_kg < 0.0) r.fail(m["mass"], "extra_trunk_mass.mass", "must be >= 0");
+    s.extra_trunk_mass_kg = r.number(r.required(m, "extra_trunk_mass", "mass"), "extra_trunk_mass.mass", Range::at_least(0.0));
     if (m["position"]) s.extra_trunk_mass_position_m = to_vec(r.vec3(m["position"], "extra_trunk_mass.position"));
   }
   if (const YAML::Node p = root["pushes"]) {
-    if (!p.IsSequence()) r.fail(p, "pushes", "expected a list of pushes");
+    r.require_sequence(p, "pushes", "pushes {time, duration, force, [point]}");
     for (size_t i = 0; i < p.size(); ++i) {
       const std::string path = "pushes[" + std::to_string(i) + "]";
       const YAML::Node n = p[i];
       r.check_keys(n, path, {"time", "duration", "force", "point"});
       Push push;
-      push.start_s = r.number(r.required(n, path, "time"), path + ".time");
-      push.duration_s = r.number(r.required(n, path, "duration"), path + ".duration");
-      if (push.start_s < 0.0) r.fail(n["time"], path + ".time", "must be >= 0");
-      if (!(push.duration_s > 0.0)) r.fail(n["duration"], path + ".duration", "must be > 0");
+      push.start_s = r.number(r.required(n, path, "time"), path + ".time", Range::at_least(0.0));
+      push.duration_s = r.number(r.required(n, path, "duration"), path + ".duration", Range::above(0.0));
       push.force_world_n = to_vec(r.vec3(r.required(n, path, "force"), path + ".force"));
       if (n["point"]) push.point_trunk_m = to_vec(r.vec3(n["point"], path + ".point"));
       s.pushes.push_back(push);
     }
   }
   if (const YAML::Node b = root["buttons"]) {
-    if (!b.IsSequence()) r.fail(b, "buttons", "expected a list of button presses");
+    r.require_sequence(b, "buttons", "button presses {time, [duration], button}");
     for (size_t i = 0; i < b.size(); ++i) {
       const std::string path = "buttons[" + std::to_string(i) + "]";
       const YAML::Node n = b[i];
       r.check_keys(n, path, {"time", "duration", "button"});
       ButtonPress press;
-      press.start_s = r.number(r.required(n, path, "time"), path + ".time");
-      if (press.start_s < 0.0) r.fail(n["time"], path + ".time", "must be >= 0");
-      if (n["duration"]) {
-        press.duration_s = r.number(n["duration"], path + ".duration");
-        if (!(press.duration_s > 0.0)) r.fail(n["duration"], path + ".duration", "must be > 0");
-      }
-      const std::string which = r.string(r.required(n, path, "button"), path + ".button");
-      if (which == "mode") press.bits = 1;
-      else if (which == "start") press.bits = 2;
-      else r.fail(n["button"], path + ".button", "expected 'mode' or 'start', got '" + which + "'");
+      press.start_s = r.number(r.required(n, path, "time"), path + ".time", Range::at_least(0.0));
+      if (n["duration"]) press.duration_s = r.number(n["duration"], path + ".duration", Range::above(0.0));
+      // BUTTON bit 0 = mode, bit 1 = start.
+      press.bits = r.choice(r.required(n, path, "button"), path + ".button", {"mode", "start"}) == 0 ? 1 : 2;
       s.buttons.push_back(press);
     }
   }
   if (const YAML::Node h = root["held"]) {
-    if (!h.IsSequence()) r.fail(h, "held", "expected a list of segments {time, duration, [move], [ramp], [pose | rpy_deg | turn], [height]}");
+    r.require_sequence(h, "held", "segments {time, duration, [move], [ramp], [pose | rpy_deg | turn], [height]}");
     for (size_t i = 0; i < h.size(); ++i) {
       const std::string path = "held[" + std::to_string(i) + "]";
       HoldSegment seg = parse_hold(h[i], path, r);
@@ -194,35 +171,27 @@ std::optional<Eigen::Quaterniond> named_hold_pose(const std::string& name) {
   return std::nullopt;
 }
 
-std::optional<Scenario> load_scenario(const std::string& path, std::string* error) {
+std::optional<Scenario> parse_scenario(const std::string& text, const std::string& source, std::string* error) {
+  const yaml::Reader r(source);
   try {
-    yaml::Reader r(path);
-    return parse(yaml::load_file(path), r);
+    return parse(yaml::parse(text, source), r);
   } catch (const yaml::Error& e) {
     if (error) *error = e.what();
   } catch (const YAML::Exception& e) {
-    if (error) *error = path + ": " + e.what();
+    if (error) *error = r.convert(e).what();
   }
   return std::nullopt;
 }
 
-std::optional<Scenario> parse_scenario(const std::string& text, const std::string& source, std::string* error) {
+std::optional<Scenario> load_scenario(const std::string& path, std::string* error) {
+  std::string text;
   try {
-    yaml::Reader r(source);
-    YAML::Node root;
-    try {
-      root = YAML::Load(text);
-    } catch (const YAML::ParserException& e) {
-      throw yaml::Error(source + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
-                        ": YAML syntax error: " + e.msg);
-    }
-    return parse(root, r);
+    text = yaml::read_file(path);
   } catch (const yaml::Error& e) {
     if (error) *error = e.what();
-  } catch (const YAML::Exception& e) {
-    if (error) *error = source + ": " + e.what();
+    return std::nullopt;
   }
-  return std::nullopt;
+  return parse_scenario(text, path, error);
 }
 
 }  // namespace darwin::sim::ode

@@ -145,36 +145,63 @@ TEST(WalkConfig, ComparisonNoticesADifferentValue) {
   EXPECT_EQ(differences, 1);
 }
 
-TEST(WalkConfig, BadFilesNameTheKeyAndLine) {
+// The error of parse_walk_config on `text` as a file named walk.yaml ("" when it loads).
+std::string error_of(const std::string& text) {
   WalkConfig c;
-  auto err = darwin::controller::app::load_walk_config(temp_file("step:\n  single_suport: 0.3\n"), c);
-  EXPECT_NE(err.find("unknown key 'step.single_suport'"), std::string::npos) << err;
-  EXPECT_NE(err.find("line 2"), std::string::npos) << err;
-  err = darwin::controller::app::load_walk_config(temp_file("com_height: tall\n"), c);
-  EXPECT_NE(err.find("com_height: expected a number"), std::string::npos) << err;
-  err = darwin::controller::app::load_walk_config(temp_file("gains: {leg_p: 300}\n"), c);
-  EXPECT_NE(err.find("gains.leg_p"), std::string::npos) << err;
-  err = darwin::controller::app::load_walk_config(temp_file("fsr: {cells_left_m: [[0, 0]]}\n"), c);
-  EXPECT_NE(err.find("four [x, y]"), std::string::npos) << err;
-  err = darwin::controller::app::load_walk_config(temp_file("fuzzy:\n  x:\n    sigma: [1.5, 0.0, 1.5]\n"), c);
-  EXPECT_NE(err.find("fuzzy.x.sigma[1]: must be > 0"), std::string::npos) << err;
-  EXPECT_NE(err.find("line 3"), std::string::npos) << err;
-  err = darwin::controller::app::load_walk_config(temp_file("fuzzy:\n  y: {centre: [1, 0, 3]}\n"), c);
-  EXPECT_NE(err.find("fuzzy.y.centre: must be strictly increasing"), std::string::npos) << err;
-  err = darwin::controller::app::load_walk_config(temp_file("fuzzy:\n  rule_scale: [[1, 1, 1], [1, -1, 1], [1, 1, 1]]\n"), c);
-  EXPECT_NE(err.find("fuzzy.rule_scale[1][1]: must be >= 0"), std::string::npos) << err;
-  err = darwin::controller::app::load_walk_config(temp_file("fuzzy: {q: [0, 1, 1]}\n"), c);
-  EXPECT_NE(err.find("fuzzy.q[0]"), std::string::npos) << err;
-  err = darwin::controller::app::load_walk_config(temp_file("fuzzy: {r: 0}\n"), c);
-  EXPECT_NE(err.find("fuzzy.r: must be > 0"), std::string::npos) << err;
-  err = darwin::controller::app::load_walk_config(temp_file("fuzzy: {x: {centres: [1, 2, 3]}}\n"), c);
-  EXPECT_NE(err.find("unknown key 'fuzzy.x.centres'"), std::string::npos) << err;
-  err = darwin::controller::app::load_walk_config(temp_file("step: [1, 2\n"), c);
-  EXPECT_NE(err.find("YAML syntax error"), std::string::npos) << err;
-  err = darwin::controller::app::load_walk_config("/nonexistent/walk.yaml", c);
-  EXPECT_NE(err.find("cannot read config file"), std::string::npos) << err;
-  err = darwin::controller::app::load_walk_config(temp_file("balance: {mode: fuzy}\n"), c);
-  EXPECT_NE(err.find("balance.mode: preview, gyro, fuzzy or lqr, got 'fuzy'"), std::string::npos) << err;
+  return darwin::controller::app::parse_walk_config(text, "walk.yaml", c);
+}
+
+// Every problem is one line "FILE:LINE:COLUMN: 'key.path': what" (hil/yaml_config.hpp), as darwin-sim's
+// faults file and scenarios.
+TEST(WalkConfig, BadFilesNameTheFileLineAndKey) {
+  EXPECT_EQ(error_of("step:\n  single_suport: 0.3\n").rfind("walk.yaml:2:3: 'step.single_suport': unknown key (allowed: single_support, ", 0), 0u)
+      << error_of("step:\n  single_suport: 0.3\n");
+  EXPECT_EQ(error_of("com_height: tall\n"), "walk.yaml:1:13: 'com_height': expected a number, got 'tall'");
+  EXPECT_EQ(error_of("com_height: -0.2\n"), "walk.yaml:1:13: 'com_height': must be > 0, got -0.2");
+  EXPECT_EQ(error_of("period: 0.5\n"), "walk.yaml:1:9: 'period': must be in (0, 0.1], got 0.5");
+  EXPECT_EQ(error_of("gains: {leg_p: 300}\n"), "walk.yaml:1:16: 'gains.leg_p': must be in [0, 254], got 300");
+  EXPECT_EQ(error_of("gains: {leg_p: 64.5}\n"), "walk.yaml:1:16: 'gains.leg_p': expected a whole number, got '64.5'");
+  EXPECT_EQ(error_of("gains: {leg_p: 64.0}\n"), "");  // a whole number, as before
+  EXPECT_EQ(error_of("gains: {leg_p: [1, 2]}\n"),
+            "walk.yaml:1:16: 'gains.leg_p': expected a list of 6 gains [hip_yaw, hip_roll, hip_pitch, knee, ankle_pitch, ankle_roll] (or one gain)");
+  EXPECT_EQ(error_of("fsr: {cells_left_m: [[0, 0]]}\n"),
+            "walk.yaml:1:21: 'fsr.cells_left_m': expected a list of four [x, y] cell positions (FSR1..FSR4)");
+  EXPECT_EQ(error_of("fuzzy:\n  x:\n    sigma: [1.5, 0.0, 1.5]\n"), "walk.yaml:3:18: 'fuzzy.x.sigma[1]': must be > 0, got 0");
+  EXPECT_EQ(error_of("fuzzy:\n  y: {centre: [1, 0, 3]}\n"),
+            "walk.yaml:2:15: 'fuzzy.y.centre': must be strictly increasing (negative < zero < positive)");
+  EXPECT_EQ(error_of("fuzzy:\n  rule_scale: [[1, 1, 1], [1, -1, 1], [1, 1, 1]]\n"),
+            "walk.yaml:2:31: 'fuzzy.rule_scale[1][1]': must be >= 0, got -1");
+  EXPECT_EQ(error_of("fuzzy: {q: [0, 1, 1]}\n"), "walk.yaml:1:13: 'fuzzy.q[0]': the position error weight must be > 0");
+  EXPECT_EQ(error_of("fuzzy: {r: 0}\n"), "walk.yaml:1:12: 'fuzzy.r': must be > 0, got 0");
+  EXPECT_EQ(error_of("fuzzy: {x: {centres: [1, 2, 3]}}\n"), "walk.yaml:1:13: 'fuzzy.x.centres': unknown key (allowed: centre, sigma)");
+  EXPECT_EQ(error_of("upper_body_deg: {R_KNEE: 3}\n").rfind("walk.yaml:1:18: 'upper_body_deg.R_KNEE': unknown key (allowed: R_SHOULDER_PITCH, ", 0), 0u);
+  EXPECT_EQ(error_of("imu: {gyro_zero_counts: [512, 512, 2000]}\n"),
+            "walk.yaml:1:36: 'imu.gyro_zero_counts[2]': must be in [0, 1023], got 2000");
+  EXPECT_EQ(error_of("imu: {accel_z_sign: 2}\n"), "walk.yaml:1:21: 'imu.accel_z_sign': must be +1 or -1, got 2");
+  EXPECT_EQ(error_of("startup: {checks: maybe}\n"), "walk.yaml:1:19: 'startup.checks': expected true or false, got 'maybe'");
+  EXPECT_EQ(error_of("compliance: {no_load_speed: 0}\n"), "walk.yaml:1:29: 'compliance.no_load_speed': must be > 0, got 0");
+  EXPECT_EQ(error_of("step: {height: 0.02}\nstep: {height: 0.03}\n"), "walk.yaml:2:1: 'step': duplicate key");
+  EXPECT_EQ(error_of("- 1\n"), "walk.yaml:1:1: expected a mapping (key: value)");
+  EXPECT_EQ(error_of("step: [1, 2\n").rfind("walk.yaml:2:1: YAML syntax error: ", 0), 0u) << error_of("step: [1, 2\n");
+  EXPECT_EQ(error_of("balance: {mode: fuzy}\n").rfind("walk.yaml:1:17: 'balance.mode': expected one of preview, gyro, fuzzy, lqr", 0), 0u)
+      << error_of("balance: {mode: fuzy}\n");
+  EXPECT_NE(error_of("balance: {mode: fuzy}\n").find(", got 'fuzy'"), std::string::npos);
+  EXPECT_EQ(error_of("buttons: {modes: [gyro, fast]}\n").rfind("walk.yaml:1:25: 'buttons.modes[1]': expected one of preview, gyro", 0), 0u);
+  EXPECT_EQ(error_of(""), "");  // an empty file changes nothing
+}
+
+TEST(WalkConfig, TheFileLoaderNamesThePath) {
+  WalkConfig c;
+  const std::string path = temp_file("step:\n  single_suport: 0.3\n");
+  EXPECT_EQ(darwin::controller::app::load_walk_config(path, c).rfind(path + ":2:3: 'step.single_suport': unknown key", 0), 0u);
+  EXPECT_EQ(darwin::controller::app::load_walk_config("/nonexistent/walk.yaml", c),
+            "/nonexistent/walk.yaml: cannot open file (No such file or directory)");
+  // The text and the path entry points read the same.
+  WalkConfig a, b;
+  const std::string text = "step: {single_support: 0.3}\nbalance: {mode: lqr}\n";
+  ASSERT_EQ(darwin::controller::app::load_walk_config(temp_file(text), a), "");
+  ASSERT_EQ(darwin::controller::app::parse_walk_config(text, "x.yaml", b), "");
+  EXPECT_EQ(flatten(a), flatten(b));
 }
 
 TEST(WalkConfig, LandingKeysAreReadAndChecked) {
@@ -197,9 +224,9 @@ TEST(WalkConfig, LandingKeysAreReadAndChecked) {
   };
   EXPECT_NE(refused("swing_feedback: {placement: 1.5}\n").find("swing_feedback"), std::string::npos);
   EXPECT_NE(refused("swing_feedback: {leveling: -0.1}\n").find("swing_feedback"), std::string::npos);
-  EXPECT_NE(refused("swing_feedback: {lift: 1}\n").find("unknown key 'swing_feedback.lift'"), std::string::npos);
+  EXPECT_NE(refused("swing_feedback: {lift: 1}\n").find("'swing_feedback.lift': unknown key"), std::string::npos);
   EXPECT_NE(refused("compliance: {velocity_gain: 3}\n").find("velocity_gain"), std::string::npos);
-  EXPECT_NE(refused("compliance: {no_load_speed: 0}\n").find("no_load_speed must be positive"), std::string::npos);
+  EXPECT_NE(refused("compliance: {no_load_speed: 0}\n").find("'compliance.no_load_speed': must be > 0"), std::string::npos);
 }
 
 TEST(WalkConfig, BalanceModeIsRead) {

@@ -352,8 +352,84 @@ TEST(DarwinSimConformance, BadArgumentsGiveOneErrorLine) {
   std::ofstream(dir / "bad.yaml") << "all:\n  dorp: 1\n";
   Process p(DARWIN_SIM_EXE, {"--pty", (dir / "x").string(), "--faults", (dir / "bad.yaml").string()}, dir, "yaml");
   EXPECT_EQ(p.wait(), 2);
-  EXPECT_NE(p.stderr_text().find("bad.yaml:2: unknown key 'dorp'"), std::string::npos) << p.stderr_text();
+  EXPECT_NE(p.stderr_text().find("bad.yaml:2:3: 'all.dorp': unknown key"), std::string::npos) << p.stderr_text();
   EXPECT_FALSE(std::filesystem::exists(dir / "x"));
+  std::filesystem::remove_all(dir);
+}
+
+// Every bad value is refused while parsing, before anything is opened: exit 2 and one line
+// "darwin-sim: error: OPTION: what" naming the option (or the file, line and key for a faults file).
+TEST(DarwinSimConformance, EveryBadOptionIsOneLineNamingIt) {
+  const auto dir = make_temp_dir();
+  std::ofstream(dir / "servo25.yaml") << "events:\n  - {at: 1, servo: 25, error: overload}\n";
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases{
+      {{"--period", "nan"}, "--period: 'nan' is not a number"},
+      {{"--period", "0"}, "--period: 0 is out of range [0.01, 10000]"},
+      {{"--step", "2000"}, "--step: 2000 is out of range [0.01, 1000]"},
+      {{"--baud", "1.5"}, "--baud: '1.5' is not a whole number"},
+      {{"--seed", "-1"}, "--seed: '-1' is not a non-negative integer"},
+      {{"--seed", "1.5"}, "--seed: '1.5' is not a non-negative integer"},
+      {{"--inter-byte-timeout", "0"}, "--inter-byte-timeout: 0 is out of range [0.001, 60000]"},
+      {{"--rt-priority", "1.5"}, "--rt-priority: '1.5' is not a whole number"},
+      {{"--plant", "bogus"}, "--plant: 'bogus' is not one of ideal, ode"},
+      {{"--clock", "sometimes"}, "--clock: 'sometimes' is not one of lockstep, realtime"},
+      {{"--gyro-scale", "fast"}, "--gyro-scale: 'fast' is not firmware, older, webots or a number"},
+      {{"--gyro-scale", "0"}, "--gyro-scale: 0 is out of range [0.001, 100]"},
+      {{"--accel-z-sign", "2"}, "--accel-z-sign: '2' is not one of +1, -1"},
+      {{"--gyro-zero", "512,512"}, "--gyro-zero: "},
+      {{"--accel-zero", "517,509,x"}, "--accel-zero: 'x' is not a number"},
+      {{"--accel-zero", "517,509,2000"}, "--accel-zero: 2000 is out of range [0, 1023]"},
+      {{"--adc-noise", "600"}, "--adc-noise: 600 is out of range [0, 511]"},
+      {{"--mx28-checksum", "maybe"}, "--mx28-checksum: 'maybe' is not one of reply, like-cm730, silent"},
+      {{"--mx28-broadcast-ping", "loud"}, "--mx28-broadcast-ping: 'loud' is not one of silent, answer"},
+      {{"--drop", "1.5"}, "--drop: 1.5 is out of range [0, 1]"},
+      {{"--drop-id", "7=1.5"}, "--drop-id: 7=1.5: fraction out of range [0, 1]"},
+      {{"--drop-id", "7:0.5"}, "--drop-id: expected ID=VALUE (ID 0..253), got '7:0.5'"},
+      {{"--ber", "-0.1"}, "--ber: -0.1 is out of range [0, 1]"},
+      {{"--ber-id", "300=0.1"}, "--ber-id: expected ID=VALUE (ID 0..253), got '300=0.1'"},
+      {{"--delay", "x"}, "--delay: 'x' is not a number"},
+      {{"--delay-id", "7=-1"}, "--delay-id: 7=-1: delay in ms out of range [0, 60000]"},
+      {{"--silent", "300"}, "--silent: 300 is out of range [0, 253]"},
+      {{"--servo-error", "25:overload@1"}, "--servo-error: '25:overload@1': servo ID must be 1..20"},
+      {{"--servo-error", "7:melted@1"}, "--servo-error: unknown servo error 'melted'"},
+      {{"--power-cut", "-1"}, "--power-cut: -1 is out of range [0, 1000000000]"},
+      {{"--ode-iterations", "0"}, "--ode-iterations: 0 is out of range [1, 1000]"},
+      {{"--ode-step", "20"}, "--ode-step: 20 is out of range [0.1, 10]"},
+      {{"--ode-solver", "fast"}, "--ode-solver: 'fast' is not one of quickstep, dantzig"},
+      {{"--ode-threads", "17"}, "--ode-threads: 17 is out of range [1, 16]"},
+      {{"--faults", (dir / "servo25.yaml").string()}, "servo25.yaml:2:20: 'events[0].servo': must be in [1, 20], got 25"},
+      {{"--faults", dir.string()}, ": cannot open file (it is a directory)"},
+  };
+  int i = 0;
+  for (const auto& [extra, expected] : cases) {
+    std::vector<std::string> args{"--pty", (dir / "x").string(), "--plant", "ideal"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    Process p(DARWIN_SIM_EXE, args, dir, "badopt" + std::to_string(i++));
+    EXPECT_EQ(p.wait(), 2) << extra[0];
+    const std::string err = p.stderr_text();
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    EXPECT_EQ(err.rfind("darwin-sim: error: ", 0), 0u) << err;
+    EXPECT_NE(err.find(expected), std::string::npos) << "expected '" << expected << "' in: " << err;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "x"));
+  std::filesystem::remove_all(dir);
+}
+
+// The help states the real defaults (it once said 30 ms for --period, whose default is 10).
+TEST(DarwinSimConformance, HelpShowsTheRealDefaults) {
+  const auto dir = make_temp_dir();
+  Process p(DARWIN_SIM_EXE, {"--help"}, dir, "help-defaults");
+  EXPECT_EQ(p.wait(), 0);
+  const std::string help = p.stdout_text();
+  auto line_of = [&help](const std::string& option) {
+    const auto at = help.find("  " + option + " ");
+    return at == std::string::npos ? std::string() : help.substr(at, help.find('\n', at) - at);
+  };
+  EXPECT_NE(line_of("--period").find("(default 10)"), std::string::npos) << line_of("--period");
+  EXPECT_NE(line_of("--step").find("(default 1)"), std::string::npos) << line_of("--step");
+  EXPECT_NE(line_of("--baud").find("(default 1000000)"), std::string::npos) << line_of("--baud");
+  EXPECT_NE(line_of("--inter-byte-timeout").find("(default 100)"), std::string::npos) << line_of("--inter-byte-timeout");
+  EXPECT_NE(line_of("--adc-noise").find("(default 0)"), std::string::npos) << line_of("--adc-noise");
   std::filesystem::remove_all(dir);
 }
 

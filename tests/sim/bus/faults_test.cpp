@@ -51,22 +51,50 @@ std::string error_of(const std::string& yaml) {
   return "";
 }
 
+// Every problem is one line: "FILE:LINE:COLUMN: 'key.path': what" (hil/yaml_config.hpp), the format of
+// every YAML file of the project.
 TEST(FaultYaml, ErrorsNameTheLineAndTheProblem) {
   EXPECT_EQ(error_of("seed: 1\nall:\n  dorp: 0.1\n"),
-            "f.yaml:3: unknown key 'dorp' in 'all' (expected drop, bit_error_rate, delay_ms)");
-  EXPECT_EQ(error_of("all: {drop: 1.5}\n"), "f.yaml:1: 'drop' = 1.5 is out of range [0, 1]");
-  EXPECT_EQ(error_of("all: {drop: lots}\n"), "f.yaml:1: 'drop' must be a number");
-  EXPECT_EQ(error_of("devices:\n  - {id: 300, drop: 1}\n"), "f.yaml:2: 'id' must be 0..253");
+            "f.yaml:3:3: 'all.dorp': unknown key (allowed: drop, bit_error_rate, delay_ms)");
+  EXPECT_EQ(error_of("all: {drop: 1.5}\n"), "f.yaml:1:13: 'all.drop': must be in [0, 1], got 1.5");
+  EXPECT_EQ(error_of("all: {drop: lots}\n"), "f.yaml:1:13: 'all.drop': expected a number, got 'lots'");
+  EXPECT_EQ(error_of("all: {delay_ms: .inf}\n"), "f.yaml:1:17: 'all.delay_ms': expected a finite number, got '.inf'");
+  EXPECT_EQ(error_of("devices:\n  - {id: 300, drop: 1}\n"), "f.yaml:2:10: 'devices[0].id': must be in [0, 253], got 300");
+  EXPECT_EQ(error_of("devices:\n  - {drop: 1}\n"), "f.yaml:2:5: 'devices[0]': missing required key 'id'");
+  EXPECT_EQ(error_of("devices: {id: 7}\n"), "f.yaml:1:10: 'devices': expected a list of devices {id: N, drop: P, ...}");
   EXPECT_EQ(error_of("events:\n  - {at: 1, servo: 3, error: melted}\n"),
-            "f.yaml:2: unknown servo error 'melted' (expected voltage, overheat, overload or a bit mask)");
-  EXPECT_EQ(error_of("events:\n  - {servo: 3, error: overload}\n"),
-            "f.yaml:2: each event needs 'at' (seconds of simulated time)");
-  EXPECT_EQ(error_of("bogus: 1\n"),
-            "f.yaml:1: unknown key 'bogus' in the faults file (expected seed, all, devices, events)");
-  EXPECT_NE(error_of("all: [1, 2\n").find("f.yaml:"), std::string::npos);  // syntax error
-  EXPECT_EQ(error_of("seed: -3\n"), "f.yaml:1: 'seed' must be a non-negative integer");
-  EXPECT_EQ(error_of("events:\n  - {at: 1, power_cut: maybe}\n"), "f.yaml:2: 'power_cut' must be true");
+            "f.yaml:2:30: 'events[0].error': unknown servo error 'melted' (expected voltage, overheat, overload or a bit mask)");
+  EXPECT_EQ(error_of("events:\n  - {servo: 3, error: overload}\n"), "f.yaml:2:5: 'events[0]': missing required key 'at'");
+  EXPECT_EQ(error_of("events:\n  - {at: 1, servo: 25, error: overload}\n"),
+            "f.yaml:2:20: 'events[0].servo': must be in [1, 20], got 25");
+  EXPECT_EQ(error_of("events:\n  - {at: 1, error: overload}\n"),
+            "f.yaml:2:5: 'events[0]': an event needs 'servo: ID' and 'error' (or 'power_cut: true')");
+  EXPECT_EQ(error_of("bogus: 1\n"), "f.yaml:1:1: 'bogus': unknown key (allowed: seed, all, devices, events)");
+  EXPECT_EQ(error_of("seed: 1\nseed: 2\n"), "f.yaml:2:1: 'seed': duplicate key");
+  EXPECT_EQ(error_of("all: [1, 2\n").rfind("f.yaml:2:1: YAML syntax error: ", 0), 0u) << error_of("all: [1, 2\n");
+  EXPECT_EQ(error_of("[1, 2]\n"), "f.yaml:1:1: expected a mapping (key: value)");
+  EXPECT_EQ(error_of("seed: -3\n"), "f.yaml:1:7: 'seed': expected a non-negative whole number, got '-3'");
+  EXPECT_EQ(error_of("events:\n  - {at: 1, power_cut: maybe}\n"), "f.yaml:2:24: 'events[0].power_cut': expected true or false, got 'maybe'");
+  EXPECT_EQ(error_of("events:\n  - {at: 1, power_cut: false}\n"),
+            "f.yaml:2:24: 'events[0].power_cut': must be true (or leave the event out)");
   EXPECT_EQ(error_of(""), "");  // empty file: no faults
+}
+
+TEST(FaultYaml, ErrorsFromAFileNameIt) {
+  const std::string path = ::testing::TempDir() + "faults_bad.yaml";
+  std::ofstream(path) << "all:\n  dorp: 1\n";
+  try {
+    load_fault_file(path);
+    ADD_FAILURE() << "accepted";
+  } catch (const FaultConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ":2:3: 'all.dorp': unknown key (allowed: drop, bit_error_rate, delay_ms)");
+  }
+  try {
+    load_fault_file("/nonexistent/faults.yaml");
+    ADD_FAILURE() << "accepted";
+  } catch (const FaultConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "/nonexistent/faults.yaml: cannot open file (No such file or directory)");
+  }
 }
 
 TEST(FaultYaml, MissingFile) {
@@ -82,11 +110,11 @@ TEST(FaultSpecs, CliParsers) {
   EXPECT_EQ(parse_error_bits("0x24"), eb::kOverheating | eb::kOverload);
   EXPECT_THROW(parse_error_bits("0x08"), FaultConfigError);
   EXPECT_THROW(parse_error_bits(""), FaultConfigError);
-  const auto [id, v] = parse_id_value("7=0.5", "--drop-id");
+  const auto [id, v] = parse_id_value("7=0.5");
   EXPECT_EQ(id, 7);
   EXPECT_DOUBLE_EQ(v, 0.5);
-  EXPECT_THROW(parse_id_value("7:0.5", "--drop-id"), FaultConfigError);
-  EXPECT_THROW(parse_id_value("254=1", "--drop-id"), FaultConfigError);
+  EXPECT_THROW(parse_id_value("7:0.5"), FaultConfigError);
+  EXPECT_THROW(parse_id_value("254=1"), FaultConfigError);
   const auto ev = parse_servo_error("7:overload,overheat@2.5+1");
   EXPECT_EQ(ev.id, 7);
   EXPECT_EQ(ev.bits, eb::kOverload | eb::kOverheating);

@@ -1,6 +1,8 @@
 // Scenario files: the shipped ones load, and bad ones fail with a message naming line and key.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "darwin/sim/ode/scenario.hpp"
 #include "test_util.hpp"
 
@@ -81,6 +83,45 @@ TEST(Scenario, MissingFile) {
   std::string err;
   EXPECT_FALSE(load_scenario("/nonexistent/scenario.yaml", &err));
   EXPECT_NE(err.find("/nonexistent/scenario.yaml"), std::string::npos) << err;
+}
+
+// The one format of every YAML file of the project (hil/yaml_config.hpp), the same as darwin-walk's
+// configuration and darwin-sim's faults file.
+TEST(Scenario, ErrorsAreFileLineColumnKeyWhat) {
+  EXPECT_EQ(error_of("name: x\nend_time: 2\npushs: []\n").rfind("bad.yaml:3:1: 'pushs': unknown key (allowed: name, end_time, ", 0), 0u);
+  EXPECT_EQ(error_of("pushes:\n  - {time: soon, duration: 0.1, force: [0, 1, 0]}\n"),
+            "bad.yaml:2:12: 'pushes[0].time': expected a number, got 'soon'");
+  EXPECT_EQ(error_of("pushes:\n  - {time: -1, duration: 0.1, force: [0, 1, 0]}\n"), "bad.yaml:2:12: 'pushes[0].time': must be >= 0, got -1");
+  EXPECT_EQ(error_of("end_time: -1\n"), "bad.yaml:1:11: 'end_time': must be > 0, got -1");
+  EXPECT_EQ(error_of("ground: {slope_deg: 60}\n"), "bad.yaml:1:21: 'ground.slope_deg': must be in (-45, 45), got 60");
+  EXPECT_EQ(error_of("start_pose: {counts: [1, 2, 3]}\n"),
+            "bad.yaml:1:22: 'start_pose.counts': expected a list of 20 servo values (IDs 1..20)");
+  EXPECT_EQ(error_of("buttons: [{time: 1, button: reset}]\n"),
+            "bad.yaml:1:29: 'buttons[0].button': expected one of mode, start, got 'reset'");
+  EXPECT_EQ(error_of("held:\n  - {time: 0, duration: 1, turn: {axis: w, angle_deg: 90}}\n"),
+            "bad.yaml:2:41: 'held[0].turn.axis': expected one of x, y, z, got 'w'");
+  EXPECT_EQ(error_of("name: a\nname: b\n"), "bad.yaml:2:1: 'name': duplicate key");
+  EXPECT_EQ(error_of("[1, 2]\n"), "bad.yaml:1:1: expected a mapping (key: value)");
+}
+
+TEST(Scenario, FileAndTextEntryPointsAgree) {
+  const std::string path = ::testing::TempDir() + "scenario_entry_points.yaml";
+  std::ofstream(path) << "end_time: 2\nbogus: 1\n";
+  std::string err;
+  EXPECT_FALSE(load_scenario(path, &err));
+  EXPECT_EQ(err.rfind(path + ":2:1: 'bogus': unknown key", 0), 0u) << err;
+  EXPECT_FALSE(load_scenario("/nonexistent/scenario.yaml", &err));
+  EXPECT_EQ(err, "/nonexistent/scenario.yaml: cannot open file (No such file or directory)");
+  std::ofstream(path) << "end_time: 2.5\npushes: [{time: 1, duration: 0.1, force: [0, 5, 0]}]\n";
+  auto a = load_scenario(path, &err);
+  ASSERT_TRUE(a) << err;
+  auto b = parse_scenario("end_time: 2.5\npushes: [{time: 1, duration: 0.1, force: [0, 5, 0]}]\n", "x.yaml", &err);
+  ASSERT_TRUE(b) << err;
+  EXPECT_EQ(a->end_time_s, b->end_time_s);
+  ASSERT_EQ(a->pushes.size(), 1u);
+  EXPECT_EQ(a->pushes[0].force_world_n, b->pushes[0].force_world_n);
+  EXPECT_EQ(a->source, path);
+  EXPECT_EQ(b->source, "x.yaml");
 }
 
 TEST(Scenario, ShippedImuCalibrationLoads) {

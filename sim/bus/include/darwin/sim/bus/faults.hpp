@@ -16,6 +16,8 @@
 //     - {at: 2.5, servo: 7, error: overload}                        # until the end of the run
 //     - {at: 3.0, servo: 9, error: [overheat, voltage], duration: 1.5}
 //     - {at: 5.0, power_cut: true}                                  # DXL power drops (DXL_POWER reads 0)
+// Servos are IDs 1..20, devices 0..253. Unknown or repeated keys, values of the wrong type or out of
+// range and syntax errors are refused (FaultConfigError).
 // Error names: voltage (0x01), overheat (0x04), overload (0x20), or a number (bits of those three).
 #include <cstdint>
 #include <map>
@@ -58,19 +60,23 @@ struct FaultPlan {
   LinkFaults& device(std::uint8_t id) { return devices[id]; }
 };
 
-// Every parse problem: one line a person can act on ("faults.yaml:4: unknown key 'dorp' ...").
+// Every parse problem: one line a person can act on. From a file: "FILE:LINE:COLUMN: 'key.path': what"
+// (hil/yaml_config.hpp), e.g. "faults.yaml:3:3: 'all.dorp': unknown key (allowed: drop, bit_error_rate,
+// delay_ms)"; from the command-line parsers below: what is wrong, without the option (the caller names it).
 class FaultConfigError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
 
-FaultPlan load_fault_file(const std::string& path);          // throws FaultConfigError
+FaultPlan load_fault_file(const std::string& path);  // throws FaultConfigError
+// The same from text (`origin`: the file name the messages use).
 FaultPlan parse_fault_yaml(const std::string& text, const std::string& origin = "faults");
 // "overload", "overheat,voltage", "0x24" -> bits; throws on unknown names or other bits.
 std::uint8_t parse_error_bits(std::string_view text);
-// "7=0.5" -> (7, 0.5). `what` names the option in the message.
-std::pair<std::uint8_t, double> parse_id_value(std::string_view spec, std::string_view what);
-// "7:overload@2.5" or "7:overheat,voltage@3+1.5" (ID:ERRORS@T[+DURATION], seconds of simulated time).
+// "7=0.5" -> (7, 0.5): ID 0..253, any finite number (the caller checks its range).
+std::pair<std::uint8_t, double> parse_id_value(std::string_view spec);
+// "7:overload@2.5" or "7:overheat,voltage@3+1.5" (ID:ERRORS@T[+DURATION], seconds of simulated time);
+// servo IDs 1..20.
 ServoErrorEvent parse_servo_error(std::string_view spec);
 
 class FaultInjector {
