@@ -69,6 +69,7 @@ swing_feedback:
 #   gyro:    u_s = 0 plus the IMU joint feedback below (the default);
 #   fuzzy:   u_s from the supervisory fuzzy controller (fuzzy:, eq. 12) on the state estimate; no IMU joint feedback;
 #   lqr:     u_s = K X, the fuzzy supervisor's crisp LQR gain alone; no IMU joint feedback.
+#   gyro+step, fuzzy+step: gyro or fuzzy plus recovery steps (step_adjust: below).
 # IMU balance feedback (gyro mode only): joint offset = angle_gain * (tilt - planned tilt) + rate_gain * trunk rate, per
 # joint as [angle_gain, rate_gain] (rad/rad, rad/(rad/s)); roll feeds hip/ankle roll, pitch feeds hip
 # pitch/knee/ankle pitch; positive gains oppose the motion (ROBOTIS gyro balance, in SI units).
@@ -132,13 +133,29 @@ startup:
   servo_model: 29       # MX-28
   min_servo_firmware: 27  # 0x1B: the ROBOTIS framework refuses 4096-step motion on older MX-28 firmware
 
+# Recovery steps (balance modes gyro+step and fuzzy+step; controller/core/step_adjuster.hpp): when the
+# capture-point error (state estimate minus plan, high-passed) exceeds `trigger`, the next landing
+# moves by gain x that error, slewed at max_rate, within these limits of the planned landing (in the
+# swing foot's heading frame; the limits are reachable by the leg IK, tested). Undisturbed walking
+# stays below the trigger (p99 23 mm, max 45 mm at the start): the plan is then unchanged.
+step_adjust:
+  trigger: 0.04               # m
+  gain: 1.0
+  high_pass_time: 2.0         # s: slower drifts (the estimate's calibration offset) are no push
+  max_forward: 0.0            # m; 0: after a sideways push the fore-aft error swings with the trunk's
+  max_backward: 0.0           #   pitch, and landings that followed it did worse (measured)
+  max_outward: 0.03
+  max_inward: 0.005           # towards the stance foot: the feet must not collide
+  max_rate: 0.6               # m/s
+  min_time_to_touchdown: 0.06 # s
+
 # The CM730's buttons (darwin-walk --buttons): START walks the --walk schedule and, pressed again,
 # finishes the step and stands; MODE (while standing) steps through `modes`. Which physical button
 # sets bit 0 is UNCONFIRMED (framework: MODE; firmware pin names: START): swap the bits if yours differ.
 buttons:
   mode_bit: 0
   start_bit: 1
-  modes: [preview, gyro, fuzzy, lqr]
+  modes: [preview, gyro, fuzzy, lqr, gyro+step, fuzzy+step]
 
 safety:
   fall_tilt_deg: 40.107   # 0.7 rad

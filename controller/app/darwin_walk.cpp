@@ -48,10 +48,11 @@ void print_summary(const WalkResult& r) {
   std::printf("darwin-walk: %s after %.2f s; %ld steps; ZMP tracking RMS (%s estimate vs reference) %.1f mm; "
               "bus: %llu transactions, %llu retries, %ld periods with a device missing; %d realtime overruns; "
               "%d goals clamped to servo limits, %d rate-limited; "
-              "balance %s, u_s RMS %.3f m/s^3\n",
+              "balance %s, u_s RMS %.3f m/s^3, %d steps adjusted\n",
               r.reason.c_str(), s.walked_s, s.steps, s.zmp_from_fsr ? "FSR" : "IMU", 1000.0 * s.zmp_rms_m,
               static_cast<unsigned long long>(s.bus.transactions), static_cast<unsigned long long>(s.bus.retries),
-              s.faults.stale_periods, s.overruns, s.clamped_goals, s.rate_limited_goals, to_string(r.balance_mode), s.u_s_rms);
+              s.faults.stale_periods, s.overruns, s.clamped_goals, s.rate_limited_goals, to_string(r.balance_mode), s.u_s_rms,
+              s.adjusted_steps);
 }
 
 // The paper's Fig. 5 data: F (integral gain Gi), G (state gain Gx), the parameters, then Gp(l).
@@ -108,8 +109,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1000.0));
   cli.add_option("--balance", balance_arg,
                  "balance loop: preview (preview control alone), gyro (plus IMU joint feedback; default), "
-                 "fuzzy (supervisory fuzzy u_s on the state estimate), lqr (its crisp LQR gain); overrides balance.mode")
-      ->check(CLI::IsMember({"preview", "gyro", "fuzzy", "lqr"}));
+                 "fuzzy (supervisory fuzzy u_s on the state estimate), lqr (its crisp LQR gain), gyro+step and "
+                 "fuzzy+step (plus recovery steps: the next landing follows the capture point); overrides balance.mode")
+      ->check(CLI::IsMember({"preview", "gyro", "fuzzy", "lqr", "gyro+step", "fuzzy+step"}));
   cli.add_flag("--buttons", buttons,
                "the CM730's buttons run the walk: stand until START, walk the --walk schedule, START again to "
                "finish the step and stand, MODE (standing) for the next balance mode (buttons.modes); "

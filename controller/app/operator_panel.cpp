@@ -82,6 +82,8 @@ io::Indicators OperatorPanel::indicators_for(PanelState state, BalanceMode mode)
     case BalanceMode::Gyro: i.eye = cm::make_color(0, 255, 0), i.panel = 2; break;
     case BalanceMode::Fuzzy: i.eye = cm::make_color(255, 0, 255), i.panel = 3; break;
     case BalanceMode::Lqr: i.eye = cm::make_color(255, 255, 0), i.panel = 4; break;
+    case BalanceMode::GyroStep: i.eye = cm::make_color(0, 255, 255), i.panel = 5; break;
+    case BalanceMode::FuzzyStep: i.eye = cm::make_color(255, 128, 0), i.panel = 6; break;
   }
   return i;
 }

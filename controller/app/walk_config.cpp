@@ -52,12 +52,15 @@ const char* to_string(BalanceMode m) {
     case BalanceMode::Gyro: return "gyro";
     case BalanceMode::Fuzzy: return "fuzzy";
     case BalanceMode::Lqr: return "lqr";
+    case BalanceMode::GyroStep: return "gyro+step";
+    case BalanceMode::FuzzyStep: return "fuzzy+step";
   }
   return "?";
 }
 
 bool parse_balance_mode(const std::string& text, BalanceMode& mode) {
-  for (const auto m : {BalanceMode::Preview, BalanceMode::Gyro, BalanceMode::Fuzzy, BalanceMode::Lqr})
+  for (const auto m : {BalanceMode::Preview, BalanceMode::Gyro, BalanceMode::Fuzzy, BalanceMode::Lqr, BalanceMode::GyroStep,
+                       BalanceMode::FuzzyStep})
     if (text == to_string(m)) {
       mode = m;
       return true;
@@ -68,14 +71,16 @@ bool parse_balance_mode(const std::string& text, BalanceMode& mode) {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-constexpr BalanceMode kModes[] = {BalanceMode::Preview, BalanceMode::Gyro, BalanceMode::Fuzzy, BalanceMode::Lqr};
+constexpr BalanceMode kModes[] = {BalanceMode::Preview, BalanceMode::Gyro,     BalanceMode::Fuzzy,
+                                  BalanceMode::Lqr,     BalanceMode::GyroStep, BalanceMode::FuzzyStep};
 
 namespace yaml = darwin::hil::yaml;
 using yaml::Range;
 using Handler = yaml::Reader::Handler;
 
 BalanceMode balance_mode(const yaml::Reader& r, const YAML::Node& v, const std::string& k) {
-  return kModes[r.choice(v, k, {to_string(kModes[0]), to_string(kModes[1]), to_string(kModes[2]), to_string(kModes[3])})];
+  return kModes[r.choice(v, k, {to_string(kModes[0]), to_string(kModes[1]), to_string(kModes[2]), to_string(kModes[3]),
+                                to_string(kModes[4]), to_string(kModes[5])})];
 }
 
 // Reads `root` (a whole file) over `c`; throws yaml::Error.
@@ -248,6 +253,17 @@ void read(const yaml::Reader& r, const YAML::Node& root, WalkConfig& c) {
                         {"servo_model", whole(sc.servo_model, 0, 65535)},
                         {"min_servo_firmware", whole(sc.min_servo_firmware, 0, 255)}});
      }},
+    {"step_adjust", [&](const YAML::Node& n, const std::string& k) {
+       auto& sa = c.step_adjust;
+       const Range metres = Range::closed(0.0, 0.08);
+       r.section(n, k, {{"trigger", num(sa.trigger, Range::above(0.0))}, {"gain", num(sa.gain, Range::at_least(0.0))},
+                        {"high_pass_time", num(sa.high_pass_time, Range::above(0.0))},
+                        {"max_forward", num(sa.max_forward, metres)}, {"max_backward", num(sa.max_backward, metres)},
+                        {"max_outward", num(sa.max_outward, metres)},
+                        {"max_inward", num(sa.max_inward, Range::closed(0.0, 0.02))},
+                        {"max_rate", num(sa.max_rate, Range::above(0.0))},
+                        {"min_time_to_touchdown", num(sa.min_time_to_touchdown, Range::at_least(0.0))}});
+     }},
     {"buttons", [&](const YAML::Node& n, const std::string& k) {
        auto bit = [&r](int& dst) -> Handler {
          return [&r, &dst](const YAML::Node& v, const std::string& kk) { dst = static_cast<int>(r.integer(v, kk, 0, 7)); };
@@ -323,6 +339,11 @@ std::string validate(const WalkConfig& c) {
   if (c.buttons.mode_bit == c.buttons.start_bit) return "buttons.mode_bit and buttons.start_bit must differ";
   if (c.buttons.modes.empty()) return "buttons.modes must not be empty";
   if (auto e = validate(c.faults); !e.empty()) return e;
+  {
+    StepAdjusterParams sa = c.step_adjust;
+    sa.period = m.period;
+    if (auto e = darwin::controller::validate(sa); !e.empty()) return e;
+  }
   if (!(c.max_goal_rate > 0)) return "safety.max_goal_rate must be positive (rad/s)";
   return {};
 }

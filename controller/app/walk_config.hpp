@@ -11,6 +11,7 @@
 #include "darwin/controller/fuzzy_supervisor.hpp"
 #include "darwin/controller/io/dxl_robot.hpp"
 #include "darwin/controller/servo_lag.hpp"
+#include "darwin/controller/step_adjuster.hpp"
 #include "darwin/controller/swing_feedback.hpp"
 #include "fault_policy.hpp"
 #include "fsr_zmp.hpp"
@@ -23,7 +24,9 @@ namespace darwin::controller::app {
 //   gyro:    u_s = 0 plus the IMU rate/tilt joint feedback of `balance` (the default);
 //   fuzzy:   u_s = sum w_j G_j X from the state estimator (eq. 12), no IMU joint feedback;
 //   lqr:     u_s = K X with the crisp LQR gain of the fuzzy supervisor, no IMU joint feedback.
-enum class BalanceMode { Preview, Gyro, Fuzzy, Lqr };
+//   gyro+step, fuzzy+step: gyro or fuzzy plus recovery steps (core/step_adjuster.hpp): a push that
+//            moves the capture point past `step_adjust.trigger` moves the next landing.
+enum class BalanceMode { Preview, Gyro, Fuzzy, Lqr, GyroStep, FuzzyStep };
 const char* to_string(BalanceMode m);
 // "preview" | "gyro" | "fuzzy" | "lqr"; false for anything else.
 bool parse_balance_mode(const std::string& text, BalanceMode& mode);
@@ -34,7 +37,8 @@ bool parse_balance_mode(const std::string& text, BalanceMode& mode);
 struct ButtonParams {
   int mode_bit = 0, start_bit = 1;
   // MODE steps through these balance modes, in order, wrapping round.
-  std::vector<BalanceMode> modes{BalanceMode::Preview, BalanceMode::Gyro, BalanceMode::Fuzzy, BalanceMode::Lqr};
+  std::vector<BalanceMode> modes{BalanceMode::Preview, BalanceMode::Gyro,     BalanceMode::Fuzzy,
+                                 BalanceMode::Lqr,     BalanceMode::GyroStep, BalanceMode::FuzzyStep};
 };
 
 struct WalkConfig {
@@ -59,6 +63,7 @@ struct WalkConfig {
   SwingFeedbackParams swing_feedback{1.0, 1.0};
   BalanceMode balance_mode = BalanceMode::Gyro;  // balance.mode; --balance overrides it
   BalanceParams balance;            // IMU tilt/rate feedback on the leg goals (core/balance.hpp), gyro mode only
+  StepAdjusterParams step_adjust;   // recovery steps (core/step_adjuster.hpp), modes gyro+step and fuzzy+step
   // Supervisory fuzzy controller (core/fuzzy_supervisor.hpp); its model (T, z_c) follows `period`
   // and `com_height`. Used in balance modes fuzzy (the rule blend) and lqr (its crisp gain).
   FuzzySupervisorParams fuzzy;

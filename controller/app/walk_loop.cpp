@@ -47,7 +47,10 @@ std::array<double, io::kJoints> full_pose(const WalkConfig& cfg, const Complianc
   return pose;
 }
 
-bool closes_loop(BalanceMode m) { return m == BalanceMode::Fuzzy || m == BalanceMode::Lqr; }
+bool closes_loop(BalanceMode m) { return m == BalanceMode::Fuzzy || m == BalanceMode::Lqr || m == BalanceMode::FuzzyStep; }
+bool uses_fuzzy(BalanceMode m) { return m == BalanceMode::Fuzzy || m == BalanceMode::FuzzyStep; }
+bool uses_gyro(BalanceMode m) { return m == BalanceMode::Gyro || m == BalanceMode::GyroStep; }
+bool steps_to_recover(BalanceMode m) { return m == BalanceMode::GyroStep || m == BalanceMode::FuzzyStep; }
 
 }  // namespace
 
@@ -82,12 +85,16 @@ std::unique_ptr<WalkLoop> WalkLoop::create(const WalkConfig& cfg, std::string& e
       calibrate_upper_body_com(est.com, est.leg, standing.left_leg, standing.right_leg, standing_com);
   auto estimator = StateEstimator::create(est);
   if (!estimator) return refuse("state estimator: " + estimator.error());
+  StepAdjusterParams sa = cfg.step_adjust;
+  sa.period = T;
+  auto adjuster = StepAdjuster::create(sa);
+  if (!adjuster) return refuse("config: " + adjuster.error());
   return std::unique_ptr<WalkLoop>(new WalkLoop(cfg, std::move(*generator), std::move(*supervisor), *trunk,
-                                                std::move(*estimator), standing));
+                                                std::move(*estimator), std::move(*adjuster), standing));
 }
 
 WalkLoop::WalkLoop(const WalkConfig& cfg, WalkingPatternGenerator generator, FuzzySupervisor supervisor,
-                   AttitudeFilter trunk, StateEstimator estimator, const TickOutput& standing)
+                   AttitudeFilter trunk, StateEstimator estimator, StepAdjuster adjuster, const TickOutput& standing)
     : config_(cfg),
       mode_(cfg.balance_mode),
       omega_(lipm_omega(cfg.generator.preview.model.com_height, cfg.generator.preview.model.gravity)),
@@ -99,6 +106,7 @@ WalkLoop::WalkLoop(const WalkConfig& cfg, WalkingPatternGenerator generator, Fuz
       lag_(cfg.servo_lag_params()),
       swing_feedback_(cfg.swing_feedback, cfg.generator.leg, cfg.generator.limits),
       faults_(cfg.faults),
+      adjuster_(std::move(adjuster)),
       standing_(standing) {
   stand_pose_ = full_pose(config_, compliance_, standing_);
   row_.reserve(log_columns().size());
@@ -131,6 +139,11 @@ std::vector<std::string> WalkLoop::log_columns() {
   // Capture points (core/capture_point.hpp), walk frame: of the state estimate (zeros while it is not
   // valid) and of the plan's COM state.
   for (const char* c : {"cp_est_x", "cp_est_y", "cp_ref_x", "cp_ref_y"}) columns.push_back(c);
+  // Recovery steps (gyro+step, fuzzy+step; zeros otherwise): the high-passed capture-point error the
+  // step adjuster sees, the offset it applies to the landing of step `step_target` (0: none), and
+  // how many steps it has moved so far (nominal footsteps: foot_* minus that offset while it lands).
+  for (const char* c : {"cp_err_x", "cp_err_y", "step_offset_x", "step_offset_y", "step_target", "steps_adjusted"})
+    columns.push_back(c);
   return columns;
 }
 
@@ -199,7 +212,7 @@ WalkLoop::BalanceTerms WalkLoop::balance_terms(const TickOutput& sent) {
   b.accel = e.trunk_acceleration;
   // The estimate runs in every mode (the log carries it); only fuzzy / lqr feed it back.
   if (!closes_loop(mode_)) return b;
-  if (mode_ == BalanceMode::Fuzzy) {
+  if (uses_fuzzy(mode_)) {
     const FuzzyOutput f = supervisor_.evaluate(b.accel.x(), b.accel.y(), b.err_x, b.err_y);
     b.input.u_s = f.u_s;
     b.weights = f.weights;
@@ -211,7 +224,7 @@ WalkLoop::BalanceTerms WalkLoop::balance_terms(const TickOutput& sent) {
 
 std::array<double, io::kJoints> WalkLoop::pose_for(const TickOutput& out) const {
   // The IMU joint feedback is the gyro mode only.
-  if (mode_ != BalanceMode::Gyro) return full_pose(config_, compliance_, out);
+  if (!uses_gyro(mode_)) return full_pose(config_, compliance_, out);
   const io::RobotState& state = run_.state;
   TrunkAttitude attitude;
   if (trunk_.initialised() && state.imu_valid) {
@@ -287,6 +300,9 @@ void WalkLoop::fill_row(double t, double t_run, const WalkCommand& command, cons
   const Eigen::Vector2d cp_est = est ? capture_point(e.com.head<2>(), e.com_velocity.head<2>(), omega_) : Eigen::Vector2d::Zero();
   const Eigen::Vector2d cp_ref = capture_point(out.com.head<2>(), out.com_velocity.head<2>(), omega_);
   row_.insert(row_.end(), {cp_est.x(), cp_est.y(), cp_ref.x(), cp_ref.y()});
+  const StepAdjusterState& sa = adjuster_.state();
+  row_.insert(row_.end(), {sa.error.x(), sa.error.y(), sa.offset.x(), sa.offset.y(), static_cast<double>(sa.target_index),
+                           static_cast<double>(sa.adjusted_steps)});
   row_pending_ = true;
 }
 
@@ -316,6 +332,7 @@ WalkResult WalkLoop::lost(const std::string& what) {
   r.walks = run_.walks;
   r.stats = run_.stats;
   r.stats.faults = faults_.counts();
+  r.stats.adjusted_steps = adjuster_.state().adjusted_steps;
   r.stats.bus = run_.robot->bus_stats();
   return r;
 }
@@ -330,6 +347,7 @@ WalkResult WalkLoop::finish() {
   out.walks = r.walks;
   out.stats = r.stats;
   out.stats.faults = faults_.counts();
+  out.stats.adjusted_steps = adjuster_.state().adjusted_steps;
   out.stats.zmp_from_fsr = r.fsr_samples > r.zmp_samples / 2;
   out.stats.zmp_rms_m = r.zmp_samples ? std::sqrt(r.zmp_err_sq / static_cast<double>(r.zmp_samples)) : 0.0;
   out.stats.u_s_rms = r.u_s_samples ? std::sqrt(r.u_s_sq / static_cast<double>(r.u_s_samples)) : 0.0;
@@ -345,6 +363,7 @@ WalkResult WalkLoop::run(io::Robot& robot, std::span<const WalkSegment> schedule
   run_.clock.emplace(options.clock, T);
   run_.exit_reason = "schedule done";
   faults_ = FaultPolicy(config_.faults);
+  adjuster_.reset();
   trunk_.reset();
   estimator_.reset();
   lag_.reset();
@@ -381,7 +400,13 @@ WalkResult WalkLoop::run(io::Robot& robot, std::span<const WalkSegment> schedule
     if (panel.state() == PanelState::Walking) command = command_at(schedule, t - walk_began);
     BalanceTerms balance = balance_terms(sent);
     balance.input.command = command;
+    // Recovery steps: the capture-point error (estimate - plan) moves the next landing.
+    if (steps_to_recover(mode_) && estimator_.estimate().valid) {
+      const Eigen::Vector2d error(balance.err_x(0) + balance.err_x(1) / omega_, balance.err_y(0) + balance.err_y(1) / omega_);
+      balance.input.retarget = adjuster_.update(t, error, generator_.planner().steps());
+    }
     const TickOutput out = generator_.tick(balance.input);
+    if (out.retarget_refused) adjuster_.refused();
     sent = out;
     if (out.phase != GaitPhase::Standing) run_.u_s_sq += balance.input.u_s.squaredNorm(), ++run_.u_s_samples;
     if (out.status != TickStatus::Ok && run_.exit_code == kExitOk) {

@@ -25,6 +25,7 @@
 #include "darwin/controller/io/robot.hpp"
 #include "darwin/controller/servo_lag.hpp"
 #include "darwin/controller/state_estimator.hpp"
+#include "darwin/controller/step_adjuster.hpp"
 #include "darwin/controller/swing_feedback.hpp"
 #include "darwin/controller/walking_pattern_generator.hpp"
 #include "tick_clock.hpp"
@@ -54,6 +55,7 @@ struct WalkStats {
   int overruns = 0;           // realtime periods missed
   int clamped_goals = 0;      // goals clamped to the servo limits, summed over the periods
   int rate_limited_goals = 0; // goals held back by safety.max_goal_rate, summed over the periods
+  int adjusted_steps = 0;     // landings moved by the recovery steps (gyro+step, fuzzy+step)
   FaultCounts faults;         // stale and failed periods (fault_policy.hpp)
   hil::BusStats bus;          // at the end of the run
 };
@@ -91,7 +93,7 @@ class WalkLoop {
 
  private:
   WalkLoop(const WalkConfig& config, WalkingPatternGenerator generator, FuzzySupervisor supervisor,
-           AttitudeFilter trunk, StateEstimator estimator, const TickOutput& standing);
+           AttitudeFilter trunk, StateEstimator estimator, StepAdjuster adjuster, const TickOutput& standing);
 
   // What the balance mode adds to a tick, and what the log shows of it.
   struct BalanceTerms {
@@ -157,6 +159,7 @@ class WalkLoop {
   ServoLagCompensator lag_;
   SwingFootFeedback swing_feedback_;
   FaultPolicy faults_;
+  StepAdjuster adjuster_;  // recovery steps, modes gyro+step and fuzzy+step
   TickOutput standing_;
   std::array<double, io::kJoints> stand_pose_{};
   CsvLog log_;

@@ -34,6 +34,8 @@ void StepAdjuster::reset() {
   started_at_ = 0;
 }
 
+void StepAdjuster::refused() { state_.offset = applied_; }
+
 Eigen::Vector2d StepAdjuster::limit(const Eigen::Vector2d& offset, Foot swing, double yaw) const {
   const double c = std::cos(yaw), s = std::sin(yaw);
   double fwd = c * offset.x() + s * offset.y(), left = -s * offset.x() + c * offset.y();
@@ -73,6 +75,7 @@ std::optional<StepRetarget> StepAdjuster::update(double now, const Eigen::Vector
     state_.target_index = target->index;
     nominal_ = {target->to.x, target->to.y};
     state_.offset.setZero();
+    applied_.setZero();
     peak_.setZero();
     ++state_.adjusted_steps;
   }
@@ -84,6 +87,7 @@ std::optional<StepRetarget> StepAdjuster::update(double now, const Eigen::Vector
   const double max_step = params_.max_rate * params_.period;
   if (step.norm() > max_step) step *= max_step / step.norm();
   if (step.squaredNorm() == 0) return std::nullopt;
+  applied_ = state_.offset;
   state_.offset += step;
   return StepRetarget{target->index, nominal_ + state_.offset};
 }

@@ -1,7 +1,7 @@
 # Closed-loop tests: the real darwin-walk against the real darwin-sim (ODE plant, lockstep) over a pty,
 # judged from the simulator's ground-truth log; plus darwin-walk's refusals on bad input.
 if(TARGET darwin-walk AND TARGET darwin-sim AND TARGET dxl)
-  add_executable(test_closed_loop closed_loop_test.cpp landing_test.cpp buttons_test.cpp fault_matrix_test.cpp)
+  add_executable(test_closed_loop closed_loop_test.cpp landing_test.cpp buttons_test.cpp fault_matrix_test.cpp recovery_steps_test.cpp)
   target_include_directories(test_closed_loop PRIVATE ${CMAKE_SOURCE_DIR}/tests/sim/app)
   target_link_libraries(test_closed_loop PRIVATE darwin_experiment darwin_protocols GTest::gtest_main)
   target_compile_definitions(test_closed_loop PRIVATE

@@ -57,6 +57,9 @@ class StepAdjuster {
   // (before this period's tick). Returns the retarget for this tick, if a landing moves.
   std::optional<StepRetarget> update(double now, const Eigen::Vector2d& capture_error,
                                      const std::vector<Footstep>& steps);
+  // The last retarget was refused (out of the leg's reach): the offset goes back to the last one
+  // applied, so the state and the log say where the landing really is.
+  void refused();
   const StepAdjusterState& state() const { return state_; }
   const StepAdjusterParams& params() const { return params_; }
 
@@ -71,6 +74,7 @@ class StepAdjuster {
   bool active_ = false;
   Eigen::Vector2d nominal_ = Eigen::Vector2d::Zero();  // the target step's landing as planned
   Eigen::Vector2d peak_ = Eigen::Vector2d::Zero();     // largest error seen while moving this step
+  Eigen::Vector2d applied_ = Eigen::Vector2d::Zero();  // the offset before the last retarget
   double started_at_ = 0;
 };
 
