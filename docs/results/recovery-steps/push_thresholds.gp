@@ -47,7 +47,7 @@ $d1_3 << EOD
 3 2.08528494
 EOD
 set terminal pngcairo size 1200,500 font "sans,10"
-set output "/root/exp/push13/final/push_thresholds.png"
+set output "push_thresholds.png"
 set grid
 set key top left
 set multiplot layout 1,2 title "Largest push survived (0.1 s at the trunk, walking 0.1,0,0 m/s,m/s,rad/s; bisection to 5 %)"
