@@ -17,6 +17,28 @@ std::string position(const std::string& file, const YAML::Mark& m) {
   return file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
 }
 
+// Text from the file (a key, a value, yaml-cpp's message quoting one) inside a message: line breaks
+// and other control characters as escapes, so that the message stays one line.
+std::string printable(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\n') out += "\\n";
+    else if (c == '\r') out += "\\r";
+    else if (c == '\t') out += "\\t";
+    else if (u < 0x20 || u == 0x7F) {
+      static constexpr char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 0xF];
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
 std::string list(std::initializer_list<std::string_view> names) {
   std::string out;
   for (const auto n : names) {
@@ -65,7 +87,7 @@ YAML::Node parse(const std::string& text, const std::string& name) {
   try {
     return YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw Error(position(name, e.mark) + ": YAML syntax error: " + e.msg);
+    throw Error(position(name, e.mark) + ": YAML syntax error: " + printable(e.msg));
   }
 }
 
@@ -78,8 +100,8 @@ std::string Reader::where(const YAML::Node& node) const {
 
 void Reader::fail(const YAML::Node& node, std::string_view path, std::string_view what) const {
   std::string msg = where(node) + ": ";
-  if (!path.empty()) msg += "'" + std::string(path) + "': ";
-  msg += what;
+  if (!path.empty()) msg += "'" + printable(path) + "': ";
+  msg += printable(what);
   throw Error(msg);
 }
 
@@ -220,6 +242,6 @@ std::string Reader::join(std::string_view path, std::string_view key) {
 
 std::string Reader::index(std::string_view path, std::size_t i) { return std::string(path) + "[" + std::to_string(i) + "]"; }
 
-Error Reader::convert(const YAML::Exception& e) const { return Error(position(file_, e.mark) + ": " + e.msg); }
+Error Reader::convert(const YAML::Exception& e) const { return Error(position(file_, e.mark) + ": " + printable(e.msg)); }
 
 }  // namespace darwin::hil::yaml

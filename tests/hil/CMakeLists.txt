@@ -12,10 +12,11 @@ add_executable(test_hil
   test_bus_tap_replay.cpp
   test_dxl_tap_process.cpp
   test_imu_calibration.cpp
+  test_yaml_config.cpp
   ${PROJECT_SOURCE_DIR}/hil/tools/imu_calibration.cpp
   process.cpp
   alloc_counter.cpp)
-target_link_libraries(test_hil PRIVATE darwin_hil scripted_peer GTest::gtest_main)
+target_link_libraries(test_hil PRIVATE darwin_hil darwin_yaml_config scripted_peer GTest::gtest_main)
 # test_imu_calibration tests the dxl tool's measurement unit (hil/tools/imu_calibration.cpp) in-process.
 target_include_directories(test_hil PRIVATE ${PROJECT_SOURCE_DIR}/hil/tools)
 target_compile_definitions(test_hil PRIVATE DXL_BINARY="$<TARGET_FILE:dxl>")
