@@ -1,0 +1,3 @@
+seed: 7
+devices:
+  - {id: 200, bit_error_rate: 1}
