@@ -12,6 +12,14 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 add_compile_options(-Wall -Wextra)
 
+# The sanitizer build of the whole tree (.ci/sanitize, tests/README.md): AddressSanitizer and
+# UndefinedBehaviorSanitizer, every UB report fatal, -O1 -g after whatever the build type asks for.
+option(DARWIN_SANITIZE "Build everything with g++ -fsanitize=address,undefined (.ci/sanitize)" OFF)
+if(DARWIN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -O1 -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Every dependency is a Debian 12 package (see .ci/install-deps), found the CMake way.
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
