@@ -49,6 +49,9 @@ LogSchema make_walk_schema() {
   for (const char* foot : {"l", "r"})
     for (const char* c : {"x", "y", "z", "yaw"}) add(std::string("foot_") + foot + "_" + c, true);
   for (const char* c : {"com_est_x", "com_est_y", "panel_state"}) add(c, false);
+  // Not in the file: the ground-truth time of the row, set by darwin-view (view_server.cpp).
+  add("t_truth", false);
+  for (int id = 1; id <= 20; ++id) add("q_cmd_" + std::to_string(id), false);
   return s;
 }
 
@@ -138,6 +141,7 @@ bool map_header(std::string_view header, LogKind kind, HeaderMap& map, std::stri
   if (kind == LogKind::Truth) {
     if (const auto it = index.find("event"); it != index.end()) map.event_column = it->second;
     if (!has("base_x") && has("zmp_ref_x") && has("t_run")) {
+      map.other_kind = true;
       error = "this is a darwin-walk log, not darwin-sim's ground truth (the ground truth comes first: darwin-view TRUTH.csv [WALK.csv])";
       return false;
     }
@@ -151,6 +155,7 @@ bool map_header(std::string_view header, LogKind kind, HeaderMap& map, std::stri
       return false;
     }
   } else if (has("base_x") && has("q_R_KNEE") && !has("zmp_ref_x")) {
+    map.other_kind = true;
     error = "this is darwin-sim's ground truth, not a darwin-walk log (darwin-view TRUTH.csv [WALK.csv])";
     return false;
   }

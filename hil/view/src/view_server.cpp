@@ -10,6 +10,7 @@
 #include <functional>
 #include <memory>
 #include <set>
+#include <span>
 #include <sstream>
 #include <vector>
 
@@ -137,9 +138,21 @@ class Hub {
   void start() {
     for (auto& log : logs_) {
       const auto t0 = std::chrono::steady_clock::now();
-      poll(*log);
+      read(*log);
       log->read_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     }
+    // What is there already (all of it in a replay): the offset from the joint angles.
+    if (logs_.size() > 1 && walk_offset_source_ != "option" && logs_[1]->pending.rows.rows > 0) {
+      std::vector<double> truth = logs_[0]->values, walk = logs_[1]->values;
+      truth.insert(truth.end(), logs_[0]->pending.rows.values.begin(), logs_[0]->pending.rows.values.end());
+      walk.insert(walk.end(), logs_[1]->pending.rows.values.begin(), logs_[1]->pending.rows.values.end());
+      if (const auto shift = command_shift(truth, walk)) {
+        walk_offset_ = *shift;
+        walk_offset_source_ = "joint angles";
+      }
+    }
+    for (auto& log : logs_) publish(*log);
+    report_problems();
     if (!options_.live) {
       for (auto& log : logs_) {
         const std::string problem = log->follower.finish();
@@ -162,6 +175,8 @@ class Hub {
       }
       arm_timer();
     }
+    if (logs_.size() > 1 && logs_[1]->rows)
+      say("darwin-walk t_run + " + fixed(walk_offset_, 3) + " s = ground-truth t (" + offset_reason() + ")");
   }
 
   void join(const std::shared_ptr<WsSession>& s);
@@ -196,8 +211,16 @@ class Hub {
     std::string state = "waiting";
     std::string reported;  // the last problem reported for it
     double read_ms = 0;
+    LogFollower::PollResult pending;  // read, not yet published
+    double pending_read_ms = 0;
+    std::string problem;   // found by the last read, not reported yet
     std::size_t width() const { return schema(kind).columns.size(); }
   };
+
+  static std::size_t walk_column(const std::string& name) {
+    const auto& c = walk_schema().columns;
+    return static_cast<std::size_t>(std::find(c.begin(), c.end(), name) - c.begin());
+  }
 
   static std::string fixed(double v, int decimals = 2) {
     char buf[32];
@@ -209,38 +232,116 @@ class Hub {
     timer_.expires_after(std::chrono::milliseconds(options_.live_interval_ms));
     timer_.async_wait([this](const boost::system::error_code& ec) {
       if (ec) return;
-      std::size_t truth_before = logs_[0]->rows, walk_before = logs_.size() > 1 ? logs_[1]->rows : 0;
-      for (auto& log : logs_) {
-        poll(*log);
-        update_state(*log);
-      }
-      if (logs_.size() > 1) estimate_walk_offset(truth_before, walk_before);
+      // darwin-walk's log first: every row of it read now was written after the ground-truth row of the
+      // period before its own, which the read that follows then sees (estimate_walk_offset relies on it).
+      for (auto it = logs_.rbegin(); it != logs_.rend(); ++it) read(**it);
+      if (logs_.size() > 1) estimate_walk_offset();
+      for (auto& log : logs_) publish(*log);
+      report_problems();
+      for (auto& log : logs_) update_state(*log);
       arm_timer();
     });
   }
 
-  // Live, without --walk-offset: darwin-walk's t_run counts from its first bus period, darwin-sim's t from
-  // its own start (realtime) or its first BULK_READ (lockstep). Both files grow as the run goes, so the
-  // newest rows of the two, read in the same poll, are (nearly) simultaneous: truth t - t_run of them,
-  // the median of the first such polls, rounded to the period, is the offset.
-  void estimate_walk_offset(std::size_t truth_before, std::size_t walk_before) {
-    if (walk_offset_source_ == "option" || offset_samples_.size() >= 25) return;
-    const Log &truth = *logs_[0], &walk = *logs_[1];
-    if (truth.rows <= truth_before || walk.rows <= walk_before || walk.rows < 2) return;
-    const std::size_t t_run = 1;  // walk schema: t, t_run, ...
-    const double walk_t = walk.values[(walk.rows - 1) * walk.width() + t_run];
-    const double truth_t = truth.values[(truth.rows - 1) * truth.width()];
-    if (!std::isfinite(walk_t) || !std::isfinite(truth_t)) return;
-    offset_samples_.push_back(truth_t - walk_t);
-    std::vector<double> s = offset_samples_;
-    std::nth_element(s.begin(), s.begin() + static_cast<long>(s.size() / 2), s.end());
+  std::string offset_reason() const {
+    if (walk_offset_source_ == "option") return "--walk-offset";
+    if (walk_offset_source_ == "joint angles") return "from the commanded and the actual joint angles";
+    if (walk_offset_source_ == "arrival") return "live: from when the rows of the two logs arrive";
+    return "the lockstep pairing: no joint angles to estimate it from";
+  }
+
+  // Without --walk-offset, from the two logs: darwin-walk's t_run counts from its first bus period,
+  // darwin-sim's t from its first BULK_READ (lockstep) or from darwin-walk's connection (realtime), which
+  // start-up checks put seconds apart. The shift that lays darwin-walk's commanded servo angles (q_cmd_ID)
+  // over darwin-sim's actual ones (q_NAME, servo_map.hpp) is the offset plus the servos' lag, which is one
+  // period (measured on lockstep runs, where the offset is known: tests/hil/view). Searched on the period
+  // grid over every shift the two logs overlap at; none if the robot did not move (no clear minimum).
+  // Over darwin-walk rows [from, to) (all by default).
+  std::optional<double> command_shift(const std::vector<double>& truth, const std::vector<double>& all_walk, std::size_t from = 0,
+                                      std::size_t to = SIZE_MAX) const {
+    const std::size_t tw = truth_schema().columns.size(), ww = walk_schema().columns.size();
+    to = std::min(to, all_walk.size() / ww);
+    if (from >= to) return std::nullopt;
+    const std::span<const double> walk(all_walk.data() + from * ww, (to - from) * ww);
+    const std::size_t nt = truth.size() / tw, nw = to - from;
+    if (nt < 50 || nw < 50) return std::nullopt;
+    const std::size_t t_run = walk_column("t_run"), q_cmd = walk_column("q_cmd_1");
+    const auto& tc = truth_schema().columns;
+    const std::size_t q = static_cast<std::size_t>(std::find(tc.begin(), tc.end(), "q_" + std::string(kServoJoints[0].servo)) - tc.begin());
+    if (!std::isfinite(walk[t_run]) || !std::isfinite(walk[q_cmd])) return std::nullopt;
+    std::vector<double> times(nt);
+    for (std::size_t i = 0; i < nt; ++i) times[i] = truth[i * tw];
+    const std::size_t stride = std::max<std::size_t>(1, nw / 400);
+    auto cost = [&](double shift, std::size_t step) {
+      double sum = 0;
+      std::size_t n = 0, used = 0;
+      for (std::size_t k = 0; k < nw; k += step, ++used) {
+        const double t = walk[k * ww + t_run] + shift;
+        if (t < times.front() - 0.005 || t > times.back() + 0.005) continue;
+        std::size_t i = static_cast<std::size_t>(std::lower_bound(times.begin(), times.end(), t) - times.begin());
+        if (i == nt || (i > 0 && t - times[i - 1] < times[i] - t)) i = i == 0 ? 0 : i - 1;
+        for (std::size_t j = 0; j < kServoJoints.size(); ++j) {
+          const double d = truth[i * tw + q + j] - walk[k * ww + q_cmd + static_cast<std::size_t>(kServoJoints[j].id - 1)];
+          if (std::isfinite(d)) sum += d * d, ++n;
+        }
+      }
+      return n >= used * kServoJoints.size() / 2 ? sum / static_cast<double>(n) : INFINITY;
+    };
     const double period = 0.01;
-    const double offset = std::round(s[s.size() / 2] / period) * period + kLiveOffsetBias;
-    if (std::abs(offset - walk_offset_) > 1e-9 || walk_offset_source_ != "estimated") {
-      walk_offset_ = offset;
-      walk_offset_source_ = "estimated";
-      broadcast_text(offset_json());
+    const double lo = times.front() - walk[t_run], hi = times.back() - walk[(nw - 1) * ww + t_run];
+    std::vector<std::pair<double, double>> costs;
+    for (double s = std::floor(std::min(lo, hi) / period) * period; s <= std::max(lo, hi) + period / 2; s += period)
+      if (const double c = cost(s, stride); std::isfinite(c)) costs.emplace_back(c, s);
+    if (costs.size() < 3) return std::nullopt;
+    std::vector<std::pair<double, double>> sorted = costs;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+    const double median = sorted[sorted.size() / 2].first;
+    auto best = *std::min_element(costs.begin(), costs.end());
+    for (double s = best.second - 3 * period; s <= best.second + 3.5 * period; s += period)  // every row near it
+      if (const double c = cost(s, 1); c < best.first) best = {c, s};
+    if (!(best.first < 0.25 * median)) return std::nullopt;  // standing still: every shift fits as well
+    return std::round(best.second / period) * period - period;
+  }
+
+  // Live, without --walk-offset: each darwin-walk row is given the ground-truth time of its period as it
+  // arrives. Until 50 rows are in, from the arrival: in a read that brought rows of both logs, truth t -
+  // t_run of the newest rows is the offset less one period (darwin-walk writes a period's row during the
+  // exchange that ends it, before darwin-sim writes that period's row) plus however much later the read
+  // came; the smallest of these, plus one period, is taken (rough: tens of ms, more on a loaded machine).
+  // Then, every 25 reads, from the joint angles over the last 200 rows (command_shift), and the rows from
+  // there on are given the new time (a loaded machine stalls darwin-sim's realtime clock, so the offset may
+  // drift); the page is told (message walk_time).
+  void estimate_walk_offset() {
+    if (walk_offset_source_ == "option") return;
+    Log &truth = *logs_[0], &walk = *logs_[1];
+    const auto& tr = truth.pending.rows;
+    const auto& wr = walk.pending.rows;
+    if (walk_offset_source_ != "joint angles" && tr.rows && wr.rows) {
+      const double walk_t = wr.values[(wr.rows - 1) * walk.width() + walk_column("t_run")];
+      const double truth_t = tr.values[(tr.rows - 1) * truth.width()];
+      if (std::isfinite(walk_t) && std::isfinite(truth_t)) {
+        arrival_min_ = std::min(arrival_min_, truth_t - walk_t);
+        set_offset(arrival_min_ + 0.01, "arrival");
+      }
     }
+    if (++reads_since_shift_ < 25 || walk.rows < 50) return;
+    reads_since_shift_ = 0;
+    const std::size_t from = walk.rows > 200 ? walk.rows - 200 : 0;
+    const auto shift = command_shift(truth.values, walk.values, from);
+    if (!shift || (walk_offset_source_ == "joint angles" && std::abs(*shift - walk_offset_) < 5e-4)) return;
+    const std::size_t retime_from = walk_offset_source_ == "joint angles" ? from : 0;
+    set_offset(*shift, "joint angles");
+    const std::size_t w = walk.width(), t_run = walk_column("t_run"), t_truth = walk_column("t_truth");
+    for (std::size_t k = retime_from; k < walk.rows; ++k) walk.values[k * w + t_truth] = walk.values[k * w + t_run] + walk_offset_;
+    broadcast_text("{\"type\":\"walk_time\",\"from\":" + std::to_string(retime_from) + ",\"offset\":" +
+                   json::number(walk_offset_) + "}");
+  }
+
+  void set_offset(double offset, const char* source) {
+    if (std::abs(offset - walk_offset_) < 5e-4 && walk_offset_source_ == source) return;
+    walk_offset_ = offset;
+    walk_offset_source_ = source;
+    broadcast_text(offset_json());
   }
 
   std::string offset_json() const {
@@ -275,42 +376,71 @@ class Hub {
     return out + "]}";
   }
 
-  void poll(Log& log) {
-    LogFollower::PollResult r = log.follower.poll();
-    const double read_ms = wall_ms();
+  void read(Log& log) {
+    log.pending = log.follower.poll();
+    log.pending_read_ms = wall_ms();
+    LogFollower::PollResult& r = log.pending;
     if (r.restarted) {
       log.values.clear();
       log.rows = 0;
       log.events.clear();
       log.reported.clear();
-      if (log.kind == LogKind::Truth || walk_offset_source_ == "estimated") offset_samples_.clear();
+      if (walk_offset_source_ != "option") {
+        arrival_min_ = INFINITY;
+        walk_offset_ = 0.01;
+        walk_offset_source_ = "default";
+      }
       say(log.follower.path() + ": the file was replaced or cut back (a new run?): starting over");
       broadcast_text(std::string("{\"type\":\"reset\",\"log\":\"") + log_key(log.kind) + "\"}");
     }
-    if (r.rows.rows) {
-      const std::size_t first = log.rows;
-      log.values.insert(log.values.end(), r.rows.values.begin(), r.rows.values.end());
-      log.rows += r.rows.rows;
-      broadcast_binary(row_message(log.kind, log.width(), r.rows.values.data(), r.rows.rows, first, read_ms));
-      if (!r.rows.events.empty()) {
-        const std::size_t from = log.events.size();
-        log.events.insert(log.events.end(), r.rows.events.begin(), r.rows.events.end());
-        broadcast_text(events_json(log.kind, log.events, from));
+    if (!r.problem.empty() && r.problem != log.reported) log.problem = r.problem;
+  }
+
+  // The rows read: kept, and sent to every page (darwin-walk's with their ground-truth time).
+  void publish(Log& log) {
+    LogRows& rows = log.pending.rows;
+    if (rows.rows == 0) return;
+    if (log.kind == LogKind::Walk) {
+      const std::size_t w = log.width(), t_run = walk_column("t_run"), t = walk_column("t"), t_truth = walk_column("t_truth");
+      for (std::size_t k = 0; k < rows.rows; ++k) {
+        const double base = std::isfinite(rows.values[k * w + t_run]) ? rows.values[k * w + t_run] : rows.values[k * w + t];
+        rows.values[k * w + t_truth] = base + walk_offset_;
       }
     }
-    if (!r.problem.empty() && r.problem != log.reported) {
-      log.reported = r.problem;
-      report("error", r.problem);
+    const std::size_t first = log.rows;
+    log.values.insert(log.values.end(), rows.values.begin(), rows.values.end());
+    log.rows += rows.rows;
+    broadcast_binary(row_message(log.kind, log.width(), rows.values.data(), rows.rows, first, log.pending_read_ms));
+    if (!rows.events.empty()) {
+      const std::size_t from = log.events.size();
+      log.events.insert(log.events.end(), rows.events.begin(), rows.events.end());
+      broadcast_text(events_json(log.kind, log.events, from));
+    }
+    log.pending = {};
+  }
+
+  // The problems the last polls found, one line each; the two logs the wrong way round are one line.
+  void report_problems() {
+    if (logs_.size() == 2 && logs_[0]->follower.other_kind() && logs_[1]->follower.other_kind() &&
+        (!logs_[0]->problem.empty() || !logs_[1]->problem.empty())) {
+      for (auto& log : logs_) {
+        if (!log->problem.empty()) log->reported = log->problem;
+        log->problem.clear();
+      }
+      report("error", logs_[0]->follower.path() + " is darwin-walk's log and " + logs_[1]->follower.path() +
+                          " the ground truth: the ground truth comes first (darwin-view TRUTH.csv WALK.csv)");
+      return;
+    }
+    for (auto& log : logs_) {
+      if (log->problem.empty()) continue;
+      log->reported = log->problem;
+      report("error", log->problem);
+      log->problem.clear();
     }
   }
 
   void broadcast_text(const std::string& text);
   void broadcast_binary(const std::shared_ptr<const std::string>& data);
-
-  // Lockstep pairing (hil/experiment): the ground-truth row that answers darwin-walk's period at t_run is
-  // the one at t_run + one period. darwin-walk writes a period's row during the next period's exchange, so
-  // the newest rows of a poll are one period further apart than that: take it off.
-  static constexpr double kLiveOffsetBias = -0.01;
 
   net::io_context& io_;
   const ViewOptions& options_;
@@ -321,7 +451,8 @@ class Hub {
   bool had_error_ = false;
   double walk_offset_ = 0.01;
   std::string walk_offset_source_ = "default";
-  std::vector<double> offset_samples_;
+  double arrival_min_ = INFINITY;
+  int reads_since_shift_ = 0;
 
   friend class WsSession;
   friend std::string hello_json(const Hub&);
@@ -334,6 +465,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   void run(http::request<http::string_body> req) {
     beast::get_lowest_layer(ws_).expires_never();
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
+    ws_.auto_fragment(false);  // a row message is one frame, written in one go
+    ws_.write_buffer_bytes(1 << 16);
     ws_.async_accept(req, [self = shared_from_this()](beast::error_code ec) {
       if (ec) return;
       self->hub_.join(self);
@@ -406,7 +539,6 @@ void Hub::join(const std::shared_ptr<WsSession>& s) {
     if (!log->events.empty()) text(events_json(log->kind, log->events, 0));
     text(status_json(*log));
   }
-  if (walk_offset_source_ == "estimated") text(offset_json());
   for (const auto& m : messages_) text(m);
   text("{\"type\":\"ready\"}");
 }
@@ -462,8 +594,9 @@ class Files {
       if (!bundle_problem_.empty())
         return reply(http::status::ok, "text/html; charset=utf-8",
                      "<!doctype html><meta charset=utf-8><title>darwin-view</title><body style=\"font:16px sans-serif\">"
-                     "<p id=\"messages\" class=\"error\" style=\"color:#b00\">darwin-view: error: " +
-                         html_escape(bundle_problem_) + "</p></body>\n");
+                     "<div id=\"messages\"><div class=\"error\" style=\"color:#fff;background:#b00020;padding:3px 8px\">"
+                     "darwin-view: error: " +
+                         html_escape(bundle_problem_) + "</div></div></body>\n");
       path = options_.web_dir + "/index.html";
     } else if (target == "/model/darwin-op.urdf") {
       path = options_.assets_dir + "/darwin-op.urdf";

@@ -18,7 +18,7 @@ set(args --view $<TARGET_FILE:darwin-view> --sim $<TARGET_FILE:darwin-sim> --wal
          --out ${CMAKE_CURRENT_BINARY_DIR}/run)
 add_test(NAME view_record_walk COMMAND ${DARWIN_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/record_walk.mjs ${args})
 set_tests_properties(view_record_walk PROPERTIES FIXTURES_SETUP view_walk TIMEOUT 60)
-foreach(name replay)
+foreach(name replay bad_input live)
   add_test(NAME view_${name} COMMAND ${DARWIN_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/view_${name}_test.mjs ${args})
   set_tests_properties(view_${name} PROPERTIES FIXTURES_REQUIRED view_walk TIMEOUT 120 RESOURCE_LOCK darwin_view_browser)
 endforeach()

@@ -83,8 +83,9 @@ export async function openPage(b, url, { width = 1280, height = 800 } = {}) {
 }
 
 // darwin-sim (ODE, lockstep or realtime) on a pty in `dir` and darwin-walk driving it; both logs in dir.
+// allowFall: a fall (darwin-walk exit 5) is a run like any other (realtime on a loaded machine).
 export async function recordWalk(o, dir, { walk = '0.1,0,0@3', clock = 'lockstep', truth = 'truth.csv', log = 'walk.csv',
-  onStarted } = {}) {
+  onStarted, allowFall = false } = {}) {
   mkdirSync(dir, { recursive: true });
   const pty = path.join(dir, 'pty');
   rmSync(pty, { force: true });
@@ -95,7 +96,7 @@ export async function recordWalk(o, dir, { walk = '0.1,0,0@3', clock = 'lockstep
     { cwd: dir, name: 'darwin-walk' });
   const r = await w.exit;
   await sim.stop('SIGTERM');
-  if (r.code !== 0) throw new Error(`darwin-walk exit ${JSON.stringify(r)}:\n${w.out}\n${w.err}\n${sim.err}`);
+  if (r.code !== 0 && !(allowFall && r.code === 5)) throw new Error(`darwin-walk exit ${JSON.stringify(r)}:\n${w.out}\n${w.err}\n${sim.err}`);
   return { truth: path.join(dir, truth), walk: path.join(dir, log), sim, walkProcess: w };
 }
 
@@ -155,4 +156,26 @@ export async function colourCount(page, png, rgb, box) {
     }
     return { inside, outside, area: (box.x1 - box.x0) * (box.y1 - box.y0) };
   }, png.toString('base64'), rgb, box);
+}
+
+// The shift s (s, on the 10 ms grid) that best lays darwin-walk's commanded servo angles (q_cmd_ID at
+// t_run) over darwin-sim's actual ones (q_NAME at t_run + s): the time offset between the two logs plus
+// the servos' lag. An estimate of the offset made from the angles alone, to check darwin-view's.
+export function commandShift(truth, walk, servos, { range = [-3, 10], rows = [0, walk.rows] } = {}) {
+  const at = new Map(truth.cols.t.map((t, i) => [Math.round(t * 100), i]));  // realtime rows are near the grid
+  let best = null;
+  for (let s = Math.round(range[0] * 100); s <= Math.round(range[1] * 100); ++s) {
+    let sum = 0, n = 0;
+    for (let k = rows[0]; k < rows[1]; ++k) {
+      const i = at.get(Math.round(walk.cols.t_run[k] * 100) + s);
+      if (i === undefined) continue;
+      for (const sv of servos) {
+        const d = truth.cols[`q_${sv.name}`][i] - walk.cols[`q_cmd_${sv.id}`][k];
+        sum += d * d;
+        ++n;
+      }
+    }
+    if (n >= servos.length * (rows[1] - rows[0]) * 0.8 && (!best || sum / n < best.rms2)) best = { shift: s / 100, rms2: sum / n };
+  }
+  return best?.shift;
 }

@@ -19,6 +19,9 @@ before(async () => {
   view = await startView(o, [rec.truth, rec.walk]);
   chrome = await browser(o);
   page = await openPage(chrome, view.url);
+  const m = await page.evaluate(() => window.darwinView.openMarks());
+  console.log(`open-time ${truth.cols.t.at(-1).toFixed(1)} s log: navigation to first frame with the data ${m.ready.toFixed(0)} ms ` +
+    `(hello ${m.hello.toFixed(0)}, all rows in ${m.snapshot.toFixed(0)}; a first browser start, shaders not cached)`);
 });
 after(async () => {
   await chrome?.close();
@@ -28,6 +31,8 @@ after(async () => {
 test('darwin-view prints what it read, and nothing is wrong', async () => {
   assert.match(view.err, new RegExp(`truth.csv: ${truth.rows} rows, t `));
   assert.match(view.err, new RegExp(`walk.csv: ${walk.rows} rows, t_run `));
+  // lockstep: t_run + one period, found from the commanded and actual joint angles
+  assert.match(view.err, /darwin-walk t_run \+ 0\.010 s = ground-truth t \(from the commanded and the actual joint angles\)/);
   assert.doesNotMatch(view.err, /error/);
   assert.deepEqual(await page.evaluate(() => window.darwinView.messages()), []);
   assert.deepEqual(page.errors, []);
@@ -155,6 +160,7 @@ test('a 60 s log opens (time printed; the README keeps the figures)', async () =
     const m = r.marks;
     console.log(`open-time 60 s log: ${read[1]} + ${W.length - 1} rows, server read ${read[3]} ms; page: navigation to ` +
       `first frame with the data ${r.open.toFixed(0)} ms (app.js running ${m.script.toFixed(0)}, WebGL up ${m.scene.toFixed(0)}, ` +
+      `charts ${m.charts.toFixed(0)}, first (empty) frame ${m.firstFrame.toFixed(0)}, ` +
       `hello ${m.hello.toFixed(0)}, first rows ${m.rows.toFixed(0)}, all rows in ${m.snapshot.toFixed(0)}, robot ${m.robot.toFixed(0)}, ready ${m.ready.toFixed(0)}); ` +
       `goto to ready ${wall} ms`);
     assert.equal(r.rows, Number(read[1]));

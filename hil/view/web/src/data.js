@@ -50,17 +50,16 @@ export function rowAt(times, t) {
   return lo;
 }
 
-// For each ground-truth row, the darwin-walk row whose t_run + offset is nearest to it (within half a
-// period), or -1. Both are sorted in time, so one merge pass.
-export function alignWalk(truthT, walkT, offset, from = 0, out = []) {
-  out.length = Math.min(out.length, from);
+// For each ground-truth row, the darwin-walk row whose ground-truth time (t_truth) is nearest to it (within
+// half a period), or -1. Both are sorted in time, so one merge pass.
+export function alignWalk(truthT, walkT) {
+  const out = new Array(truthT.length);
   let j = 0;
   const n = walkT.length;
-  if (from > 0 && out[from - 1] >= 0) j = out[from - 1];
-  for (let i = from; i < truthT.length; ++i) {
+  for (let i = 0; i < truthT.length; ++i) {
     const t = truthT[i];
-    while (j + 1 < n && Math.abs(walkT[j + 1] + offset - t) <= Math.abs(walkT[j] + offset - t)) ++j;
-    out[i] = n > 0 && Math.abs(walkT[j] + offset - t) < 0.005 + 1e-9 ? j : -1;
+    while (j + 1 < n && Math.abs(walkT[j + 1] - t) <= Math.abs(walkT[j] - t)) ++j;
+    out[i] = n > 0 && Math.abs(walkT[j] - t) < 0.005 + 1e-9 ? j : -1;
   }
   return out;
 }
@@ -68,10 +67,11 @@ export function alignWalk(truthT, walkT, offset, from = 0, out = []) {
 // Footsteps: a run of rows in which a foot stands on the ground, with its pose. Planned steps come from
 // darwin-walk's foot_* (a foot is down when its planned height is 0), actual ones from the ground truth's
 // sole_* while that foot carries more than 5 N (its pose at the middle of the run).
-export function plannedSteps(walk, offset) {
+// darwin-walk's rows are placed in time by t_truth, the ground-truth time darwin-view gave each of them.
+export function plannedSteps(walk) {
   const steps = [];
   if (!walk || walk.rows === 0) return steps;
-  const tcol = walk.has('t_run') && !Number.isNaN(walk.get('t_run', 0)) ? walk.col('t_run') : walk.col('t');
+  const tcol = walk.col('t_truth');
   for (const foot of ['l', 'r']) {
     const x = walk.col(`foot_${foot}_x`), y = walk.col(`foot_${foot}_y`), z = walk.col(`foot_${foot}_z`),
       yaw = walk.col(`foot_${foot}_yaw`);
@@ -79,11 +79,11 @@ export function plannedSteps(walk, offset) {
     for (let i = 0; i < walk.rows; ++i) {
       const down = Math.abs(z[i]) < 1e-4;
       if (down && cur && Math.hypot(x[i] - cur.x, y[i] - cur.y) < 1e-3 && Math.abs(yaw[i] - cur.yaw) < 1e-3) {
-        cur.t1 = tcol[i] + offset;
+        cur.t1 = tcol[i];
         continue;
       }
       if (cur) steps.push(cur);
-      cur = down ? { foot, x: x[i], y: y[i], yaw: yaw[i], t0: tcol[i] + offset, t1: tcol[i] + offset } : null;
+      cur = down ? { foot, x: x[i], y: y[i], yaw: yaw[i], t0: tcol[i], t1: tcol[i] } : null;
     }
     if (cur) steps.push(cur);
   }

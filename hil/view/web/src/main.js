@@ -29,6 +29,7 @@ const state = {
   liveStats: [],         // per live row message: t of its last row, server read time, received, shown (ms)
   pendingShown: [],
   openedAt: performance.now(),
+  renderMs: [],          // the last 200 renders of the 3D view, ms
   readyAt: null,
   marks: {},             // performance.now() of: hello, snapshot, robot, ready (the open time's parts)
 };
@@ -42,6 +43,7 @@ const charts = new Charts([$('chart-x'), $('chart-y')], (t) => {
   state.playing = false;
   setTime(t);
 });
+state.marks.charts = performance.now();
 
 // ---- messages and status ----------------------------------------------------------------------------
 
@@ -61,11 +63,11 @@ function statusLine() {
     if (!info) continue;
     const log = state[key];
     const s = state.status[key] ?? '';
-    const times = key === 'walk' ? walkTimes() : log?.col('t');
+    const times = key === 'walk' ? walkRunTimes() : log?.col('t');
     const span = log && log.rows ? `${log.rows} rows, ${times[0].toFixed(2)}–${times[log.rows - 1].toFixed(2)} s` : 'no rows';
     parts.push(`${info.path}: ${s === 'waiting' ? 'waiting for it' : span}${s === 'damaged' ? ' (damaged)' : ''}`);
   }
-  if (state.walk) parts.push(`darwin-walk t_run + ${state.walkOffset.toFixed(3)} s (${state.walkOffsetSource})`);
+  if (state.walk?.rows) parts.push(`darwin-walk t_run + ${state.walkOffset.toFixed(3)} s = t (${state.walkOffsetSource})`);
   $('status').textContent = parts.join(' · ');
 }
 
@@ -128,10 +130,17 @@ function onText(m) {
       markDirty();
       break;
     }
-    case 'offset':
+    case 'walk_time': {  // darwin-view timed darwin-walk's rows anew (live): from row `from` on, t_run + offset
+      const w = state.walk;
+      if (!w) break;
+      const tt = w.col('t_truth'), tr = w.col('t_run');
+      for (let j = m.from; j < w.rows; ++j) tt[j] = tr[j] + m.offset;
+      markDirty();
+      break;
+    }
+    case 'offset':  // rows already here keep the time they were given (unless walk_time); the status line
       state.walkOffset = m.walk_offset;
       state.walkOffsetSource = m.source;
-      markDirty();
       break;
     case 'message':
       showMessage(m.level, m.text);
@@ -213,10 +222,15 @@ function updateMarks() {
 
 // ---- derived data --------------------------------------------------------------------------------------
 
+// darwin-walk's rows by their ground-truth time (darwin-view sets t_truth = t_run + the offset, README).
 function walkTimes() {
   const w = state.walk;
+  return w && w.rows ? w.col('t_truth') : [];
+}
+function walkRunTimes() {
+  const w = state.walk;
   if (!w || !w.rows) return [];
-  return w.has('t_run') && Number.isFinite(w.get('t_run', 0)) ? w.col('t_run') : w.col('t');
+  return Number.isFinite(w.get('t_run', 0)) ? w.col('t_run') : w.col('t');
 }
 
 function rebuildCharts(keepZoom) {
@@ -236,7 +250,7 @@ function rebuildCharts(keepZoom) {
 }
 
 function rebuildSteps() {
-  scene.setPlannedSteps(plannedSteps(state.walk, state.walkOffset));
+  scene.setPlannedSteps(plannedSteps(state.walk));
   scene.setActualSteps(actualSteps(state.truth));
 }
 
@@ -267,7 +281,7 @@ function step(now) {
     }
     const live = state.mode === 'live';
     if (state.dirty.align && state.snapshotIn) {
-      state.walkRows = alignWalk(truth.col('t'), walkTimes(), state.walkOffset);
+      state.walkRows = alignWalk(truth.col('t'), walkTimes());
       state.dirty.align = false;
     }
     if (state.dirty.charts && state.snapshotIn && (!live || now - state.lastChartUpdate > 200 || !state.ready)) {
@@ -291,6 +305,7 @@ function step(now) {
       $('fallen').hidden = !(truth.has('fallen') && truth.get('fallen', row) === 1);
       charts.setTime(state.time);
       state.dirty.pose = false;
+      scene.needsRender = true;
     }
     if (!state.ready && state.snapshotIn && state.robotLoaded) {
       state.ready = true;
@@ -302,7 +317,16 @@ function step(now) {
     state.readyAt = performance.now();
   }
   updateTimeline();
-  scene.render();
+  // Only when something moved: with software WebGL (no GPU) a frame costs tens of ms of CPU, which a
+  // simulator on the same machine needs.
+  if (scene.needsRender) {
+    const r0 = performance.now();
+    scene.render();
+    state.renderMs.push(performance.now() - r0);
+    if (state.renderMs.length > 200) state.renderMs.shift();
+    state.marks.firstFrame ??= performance.now();
+    scene.needsRender = false;
+  }
   if (state.pendingShown.length) {
     const shown = Date.now();
     for (const s of state.pendingShown) state.liveStats.push({ ...s, shown });
@@ -334,8 +358,8 @@ $('follow-live').addEventListener('change', (e) => {
   if (state.followLive) state.playing = false;
 });
 $('follow-robot').addEventListener('change', (e) => { scene.followRobot = e.target.checked; });
-$('show-plan').addEventListener('change', (e) => { scene.planGroup.visible = e.target.checked; });
-$('show-steps').addEventListener('change', (e) => { scene.stepGroup.visible = e.target.checked; });
+$('show-plan').addEventListener('change', (e) => { scene.planGroup.visible = e.target.checked; scene.needsRender = true; });
+$('show-steps').addEventListener('change', (e) => { scene.stepGroup.visible = e.target.checked; scene.needsRender = true; });
 window.addEventListener('keydown', (e) => {
   if (e.target.tagName === 'INPUT' && e.target.type !== 'range') return;
   if (e.key === ' ') { $('play').click(); e.preventDefault(); }
@@ -380,7 +404,8 @@ window.darwinView = {
   messages: () => state.messages.map((m) => m.text),
   liveStats: () => state.liveStats,
   openMs: () => state.readyAt,  // ms from the start of navigation to the first frame drawn with everything
-  // ms since the page's navigation began: script (app.js running), scene (WebGL up), hello, rows (the first
+  // ms since the page's navigation began: script (app.js running), scene (WebGL up), charts, firstFrame (the
+  // first render, empty), hello, rows (the first
   // row message), snapshot (all rows in), robot (URDF loaded), ready (first frame drawn with everything).
   openMarks: () => ({ script: state.openedAt, ...state.marks }),
   plannedSteps: () => scene.planSteps.map((l) => l.userData.step),

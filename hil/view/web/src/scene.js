@@ -95,6 +95,8 @@ export class Scene {
     this.controls = new OrbitControls(this.camera, canvas);
     this.controls.target.copy(this.toThree(this.target));
     this.controls.update();
+    this.needsRender = true;
+    this.controls.addEventListener('change', () => { this.needsRender = true; });
     this.resize();
     new ResizeObserver(() => this.resize()).observe(canvas.parentElement);
   }
@@ -131,6 +133,7 @@ export class Scene {
     this.renderer.setSize(w, h, false);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
+    this.needsRender = true;
   }
 
   async loadRobot(url, servos) {

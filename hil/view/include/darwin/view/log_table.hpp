@@ -25,7 +25,8 @@ struct LogSchema {
 // Required: t, base_x/y/z, roll, pitch, yaw and every q_*.
 const LogSchema& truth_schema();
 // darwin-walk: t, t_run, zmp_ref_x/y, com_ref_x/y, zmp_meas_x/y, phase, foot_l_*/foot_r_* (x, y, z, yaw),
-// com_est_x/y, panel_state. Required: t, zmp_ref_x/y and the foot_* columns.
+// com_est_x/y, panel_state, t_truth (never in the file: darwin-view puts the row's ground-truth time there),
+// the commanded servo angles q_cmd_1..20. Required: t, zmp_ref_x/y and the foot_* columns.
 const LogSchema& walk_schema();
 const LogSchema& schema(LogKind kind);
 const char* kind_name(LogKind kind);  // "ground-truth log", "darwin-walk log"
@@ -49,6 +50,7 @@ struct HeaderMap {
   std::vector<int> source;  // per kept column: index in the file's header, or -1
   int event_column = -1;    // ground truth's `event`
   std::size_t file_columns = 0;
+  bool other_kind = false;  // set with the error when the header is the other log's
 };
 bool map_header(std::string_view header, LogKind kind, HeaderMap& map, std::string& error);
 
@@ -83,6 +85,7 @@ class LogFollower {
   std::size_t rows() const { return rows_; }        // complete rows kept since the (last) start
   double last_t() const { return last_t_; }
   const std::string& failure() const { return failure_; }  // the problem that stopped it (State::Failed)
+  bool other_kind() const { return state_ == State::Failed && map_.other_kind; }  // the other log's header
 
  private:
   void reset();
