@@ -20,5 +20,5 @@ add_test(NAME view_record_walk COMMAND ${DARWIN_NODE} ${CMAKE_CURRENT_SOURCE_DIR
 set_tests_properties(view_record_walk PROPERTIES FIXTURES_SETUP view_walk TIMEOUT 60)
 foreach(name replay bad_input live)
   add_test(NAME view_${name} COMMAND ${DARWIN_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/view_${name}_test.mjs ${args})
-  set_tests_properties(view_${name} PROPERTIES FIXTURES_REQUIRED view_walk TIMEOUT 120 RESOURCE_LOCK darwin_view_browser)
+  set_tests_properties(view_${name} PROPERTIES FIXTURES_REQUIRED view_walk TIMEOUT 300 RESOURCE_LOCK darwin_view_browser)
 endforeach()

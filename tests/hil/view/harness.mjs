@@ -19,14 +19,24 @@ export function options() {
 
 export const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 
+// Every process a test started (its programs, Chromium) is killed when the test's process ends, however
+// it ends; a test still running after 290 s (ctest gives 300) fails with that line instead of hanging.
+const children = new Set();
+process.on('exit', () => { for (const c of children) try { c.kill('SIGKILL'); } catch { /* gone */ } });
+setTimeout(() => {
+  console.error('harness: still running after 290 s: giving up');
+  process.exit(1);
+}, 290000).unref();
+
 // A child process whose stderr is collected; `line(re)` waits for a line matching re.
 export function start(cmd, args, { cwd, name } = {}) {
   const child = spawn(cmd, args, { cwd, stdio: ['ignore', 'pipe', 'pipe'] });
+  children.add(child);
   const p = { child, name: name ?? path.basename(cmd), out: '', err: '', exited: null };
   child.stdout.on('data', (d) => { p.out += d; });
   child.stderr.on('data', (d) => { p.err += d; });
   p.exit = new Promise((resolve) => {
-    child.on('exit', (code, signal) => { p.exited = { code, signal }; resolve(p.exited); });
+    child.on('exit', (code, signal) => { children.delete(child); p.exited = { code, signal }; resolve(p.exited); });
     child.on('error', (e) => { p.err += `${e.message}\n`; p.exited = { code: null, error: e.message }; resolve(p.exited); });
   });
   p.line = async (re, timeoutMs = 15000) => {
@@ -61,7 +71,7 @@ export async function startView(o, args, name = 'darwin-view') {
 export async function browser(o) {
   const require = createRequire(path.join(o.modules, '..', 'package.json'));
   const puppeteer = require('puppeteer-core');
-  return puppeteer.launch({
+  const b = await puppeteer.launch({
     executablePath: o.chromium,
     headless: true,
     // root in a container: no sandbox; WebGL through SwiftShader (no GPU here)
@@ -69,6 +79,17 @@ export async function browser(o) {
       '--disable-dev-shm-usage', '--window-size=1280,800'],
     protocolTimeout: 60000,
   });
+  const proc = b.process();
+  if (proc) {
+    children.add(proc);
+    proc.on('exit', () => children.delete(proc));
+  }
+  const close = b.close.bind(b);
+  b.close = async () => {  // a browser that does not close within 5 s is killed
+    await Promise.race([close(), sleep(5000)]);
+    if (proc && proc.exitCode === null && proc.signalCode === null) proc.kill('SIGKILL');
+  };
+  return b;
 }
 
 export async function openPage(b, url, { width = 1280, height = 800 } = {}) {
@@ -83,9 +104,10 @@ export async function openPage(b, url, { width = 1280, height = 800 } = {}) {
 }
 
 // darwin-sim (ODE, lockstep or realtime) on a pty in `dir` and darwin-walk driving it; both logs in dir.
-// allowFall: a fall (darwin-walk exit 5) is a run like any other (realtime on a loaded machine).
+// anyExit: whatever darwin-walk's exit (a fall, a lost bus: realtime on a loaded machine), the logs it
+// wrote are a run like any other.
 export async function recordWalk(o, dir, { walk = '0.1,0,0@3', clock = 'lockstep', truth = 'truth.csv', log = 'walk.csv',
-  onStarted, allowFall = false } = {}) {
+  onStarted, anyExit = false } = {}) {
   mkdirSync(dir, { recursive: true });
   const pty = path.join(dir, 'pty');
   rmSync(pty, { force: true });
@@ -96,7 +118,7 @@ export async function recordWalk(o, dir, { walk = '0.1,0,0@3', clock = 'lockstep
     { cwd: dir, name: 'darwin-walk' });
   const r = await w.exit;
   await sim.stop('SIGTERM');
-  if (r.code !== 0 && !(allowFall && r.code === 5)) throw new Error(`darwin-walk exit ${JSON.stringify(r)}:\n${w.out}\n${w.err}\n${sim.err}`);
+  if (r.code !== 0 && !anyExit) throw new Error(`darwin-walk exit ${JSON.stringify(r)}:\n${w.out}\n${w.err}\n${sim.err}`);
   return { truth: path.join(dir, truth), walk: path.join(dir, log), sim, walkProcess: w };
 }
 

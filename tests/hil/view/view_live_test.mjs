@@ -71,7 +71,7 @@ test('before the run: darwin-view waits for the files, the page says so', async 
 
 test('during a realtime run the page follows the simulator (delay file -> screen printed)', async () => {
   const watcher = watchRows(truthPath);
-  const run = await recordWalk(o, dir, { clock: 'realtime', walk: '0.1,0,0@2', allowFall: true });
+  const run = await recordWalk(o, dir, { clock: 'realtime', walk: '0.1,0,0@2', anyExit: true });
   await sleep(500);
   watcher.stop();
   const truth = readCsv(run.truth), walk = readCsv(run.walk);

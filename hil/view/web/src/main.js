@@ -308,6 +308,7 @@ function step(now) {
       scene.needsRender = true;
     }
     if (!state.ready && state.snapshotIn && state.robotLoaded) {
+      if (state.time < t0) state.time = t0;
       state.ready = true;
       state.readyAt = state.marks.ready = performance.now();
     }
