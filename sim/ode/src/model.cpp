@@ -22,13 +22,17 @@ namespace {
 
 namespace yaml = darwin::hil::yaml;
 
-// Collects urdfdom's console messages so that a parse failure can say why.
+// Collects urdfdom's console messages so that a parse failure can say why. urdfdom also reports some
+// errors and carries on without the element (a collision whose numbers do not parse is left out):
+// `errors` says it did.
 class CaptureHandler : public console_bridge::OutputHandler {
  public:
   void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
     if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) messages += (messages.empty() ? "" : "; ") + text;
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) errors = true;
   }
   std::string messages;
+  bool errors = false;
 };
 
 Eigen::Isometry3d to_iso(const urdf::Pose& p) {
@@ -136,6 +140,10 @@ std::optional<RobotModel> load_robot_model(const std::string& urdf_path, const s
     fail(error, urdf_path + ": urdfdom could not parse the file: " + capture.messages);
     return std::nullopt;
   }
+  if (capture.errors) {  // parsed, but without what it could not read
+    fail(error, urdf_path + ": urdfdom could not read all of the file: " + capture.messages);
+    return std::nullopt;
+  }
 
   RobotModel model;
   // Walk the tree breadth-first. Each URDF link either becomes a model link (root, or child of a
@@ -170,6 +178,10 @@ std::optional<RobotModel> load_robot_model(const std::string& urdf_path, const s
         jm.parent_link = owner;
         jm.child_link = index;
         jm.origin = in_owner * to_iso(pj->parent_to_joint_origin_transform);
+        if (!jm.origin.matrix().allFinite()) {
+          fail(error, urdf_path + ": joint '" + pj->name + "' has an origin that is not finite");
+          return std::nullopt;
+        }
         jm.axis = Eigen::Vector3d(pj->axis.x, pj->axis.y, pj->axis.z);
         if (jm.axis.norm() < 1e-9) {
           fail(error, urdf_path + ": joint '" + pj->name + "' has a zero axis");
@@ -193,6 +205,10 @@ std::optional<RobotModel> load_robot_model(const std::string& urdf_path, const s
       in_owner = Eigen::Isometry3d::Identity();
     } else {
       const Eigen::Isometry3d frame = in_owner * to_iso(pj->parent_to_joint_origin_transform);
+      if (!frame.matrix().allFinite()) {
+        fail(error, urdf_path + ": joint '" + pj->name + "' has an origin that is not finite");
+        return std::nullopt;
+      }
       in_owner = frame;
       model.frames.push_back({ul->name, owner, frame});
     }
@@ -202,6 +218,10 @@ std::optional<RobotModel> load_robot_model(const std::string& urdf_path, const s
       const auto& i = *ul->inertial;
       Eigen::Matrix3d I;
       I << i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz;
+      if (!std::isfinite(i.mass) || !ip.matrix().allFinite() || !I.allFinite()) {
+        fail(error, urdf_path + ": link '" + ul->name + "' has an <inertial> that is not finite (mass, origin or inertia)");
+        return std::nullopt;
+      }
       combine(lumped[owner], i.mass, ip.translation(), ip.linear() * I * ip.linear().transpose());
     }
     for (const auto& c : ul->collision_array) {
@@ -231,6 +251,15 @@ std::optional<RobotModel> load_robot_model(const std::string& urdf_path, const s
           fail(error, urdf_path + ": link '" + ul->name + "': only box, sphere and cylinder collisions are supported");
           return std::nullopt;
       }
+      // ODE refuses (aborts on) negative sizes; a collision of size zero or not finite is a mistake.
+      const bool sized = s.type == CollisionShape::Type::Box      ? (s.box_size.array() > 0.0).all() && s.box_size.allFinite()
+                         : s.type == CollisionShape::Type::Sphere ? s.radius > 0.0 && std::isfinite(s.radius)
+                                                                   : s.radius > 0.0 && std::isfinite(s.radius) && s.length > 0.0 &&
+                                                                         std::isfinite(s.length);
+      if (!sized || !s.pose.matrix().allFinite()) {
+        fail(error, urdf_path + ": link '" + ul->name + "': collision '" + s.name + "' needs finite, positive sizes and a finite origin");
+        return std::nullopt;
+      }
       model.links[owner].shapes.push_back(s);
     }
     for (const auto& cj : ul->child_joints) {
@@ -242,6 +271,10 @@ std::optional<RobotModel> load_robot_model(const std::string& urdf_path, const s
     const auto& l = lumped[static_cast<int>(i)];
     if (l.mass <= 0.0) {
       fail(error, urdf_path + ": link '" + model.links[i].name + "' has no mass (every moving link needs <inertial>)");
+      return std::nullopt;
+    }
+    if (!std::isfinite(l.mass) || !l.com.allFinite() || !l.inertia.allFinite()) {
+      fail(error, urdf_path + ": link '" + model.links[i].name + "' has a mass, centre of mass or inertia that is not finite");
       return std::nullopt;
     }
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(l.inertia);

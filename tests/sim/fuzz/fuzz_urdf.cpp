@@ -3,8 +3,10 @@
 // one error message; an exception leaving the loader, a crash or a sanitizer report is a finding. The
 // loader reads paths only, so the text goes to an in-memory file (fuzz_support.hpp: MemFile). A model
 // that loads keeps the promises of model.hpp (parents before children, unit joint axes, positive
-// masses, every servo, foot, sole and IMU frame resolved), and its kinematics and centre of mass can
-// be computed.
+// finite masses and inertias, finite frames, collision shapes of positive size (ODE aborts on
+// negative ones), every servo, foot, sole and IMU frame resolved), and its kinematics and centre of
+// mass can be computed.
+#include <cmath>
 #include <cstdint>
 #include <exception>
 #include <string>
@@ -36,8 +38,20 @@ void check_model(const RobotModel& m) {
     DARWIN_FUZZ_CHECK(m.links[j.child_link].parent_joint == static_cast<int>(i));
     DARWIN_FUZZ_CHECK(std::abs(j.axis.norm() - 1.0) < 1e-9);
   }
-  for (const auto& l : m.links) DARWIN_FUZZ_CHECK(l.mass > 0.0);
-  for (const auto& f : m.frames) DARWIN_FUZZ_CHECK(f.link >= 0 && f.link < static_cast<int>(m.links.size()));
+  for (const auto& j : m.joints) DARWIN_FUZZ_CHECK(j.origin.matrix().allFinite());
+  for (const auto& l : m.links) {
+    DARWIN_FUZZ_CHECK(l.mass > 0.0 && std::isfinite(l.mass) && l.com.allFinite() && l.inertia.allFinite());
+    for (const auto& s : l.shapes) {
+      DARWIN_FUZZ_CHECK(s.pose.matrix().allFinite());
+      if (s.type == CollisionShape::Type::Box) DARWIN_FUZZ_CHECK((s.box_size.array() > 0.0).all() && s.box_size.allFinite());
+      else DARWIN_FUZZ_CHECK(s.radius > 0.0 && std::isfinite(s.radius));
+      if (s.type == CollisionShape::Type::Cylinder) DARWIN_FUZZ_CHECK(s.length > 0.0 && std::isfinite(s.length));
+    }
+  }
+  for (const auto& f : m.frames) {
+    DARWIN_FUZZ_CHECK(f.link >= 0 && f.link < static_cast<int>(m.links.size()));
+    DARWIN_FUZZ_CHECK(f.pose.matrix().allFinite());
+  }
   for (const auto& s : m.servos) {
     DARWIN_FUZZ_CHECK(s.joint_index >= 0 && s.joint_index < static_cast<int>(m.joints.size()));
     DARWIN_FUZZ_CHECK(s.sign == 1.0 || s.sign == -1.0);

@@ -1,6 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "darwin/sim/ode/model.hpp"
 #include "test_util.hpp"
@@ -84,4 +89,44 @@ TEST(Model, MissingFileIsAClearError) {
   auto m = load_robot_model("/nonexistent/robot.urdf", test::asset("darwin-op-servos.yaml"), &err);
   EXPECT_FALSE(m);
   EXPECT_NE(err.find("/nonexistent/robot.urdf"), std::string::npos) << err;
+}
+
+// A collision of negative size made ODE abort (dCreateBox: "Bad argument(s) in dxBox()") in darwin-sim
+// after the model had loaded, and a collision with a number urdfdom could not read was left out with
+// only a console message. Found with tests/sim/fuzz (fuzz_urdf). Each is now an error at load.
+TEST(Model, CollisionsOfNoSizeAndNonFiniteValuesAreRefused) {
+  std::ifstream in(test::asset("darwin-op.urdf"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string urdf = ss.str();
+  auto replace_first = [&](const std::string& from, const std::string& to) {
+    std::string s = urdf;
+    const auto at = s.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return at == std::string::npos ? s : s.replace(at, from.size(), to);
+  };
+  const std::string path = (std::filesystem::temp_directory_path() / ("darwin-model-test-" + std::to_string(::getpid()) + ".urdf")).string();
+  auto error_of = [&](const std::string& text) {
+    std::ofstream(path) << text;
+    std::string err;
+    const auto m = load_robot_model(path, test::asset("darwin-op-servos.yaml"), &err);
+    std::filesystem::remove(path);
+    return m ? std::string("(loaded)") : err;
+  };
+  EXPECT_EQ(error_of(urdf), "(loaded)");
+  const auto box = urdf.substr(urdf.find("<box size=\""), urdf.find("/>", urdf.find("<box size=\"")) - urdf.find("<box size=\""));
+  for (const std::string size : {"0.1 -1 0.05", "0.1 0 0.05"}) {
+    const std::string err = error_of(replace_first(box, "<box size=\"" + size + "\""));
+    EXPECT_NE(err.find(": link 'body': collision 'torso_low' needs finite, positive sizes and a finite origin"), std::string::npos)
+        << size << ": " << err;
+  }
+  EXPECT_NE(error_of(replace_first("<sphere radius=\"", "<sphere radius=\"-")).find("needs finite, positive sizes"), std::string::npos);
+  // Numbers urdfdom cannot read: it said so and went on without the collision; now that is an error.
+  for (const std::string size : {"nan 0.1 0.1", "inf 0.1 0.1"}) {
+    const std::string err = error_of(replace_first(box, "<box size=\"" + size + "\""));
+    EXPECT_NE(err.find(": urdfdom could not read all of the file: "), std::string::npos) << size << ": " << err;
+    EXPECT_NE(err.find("Could not parse collision element for Link [body]"), std::string::npos) << size << ": " << err;
+  }
+  EXPECT_NE(error_of(replace_first("<origin xyz=\"0.028", "<origin xyz=\"nan")), "(loaded)");
+  EXPECT_NE(error_of(replace_first("<mass value=\"0.975599\"", "<mass value=\"inf\"")), "(loaded)");
 }
