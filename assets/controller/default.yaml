@@ -63,6 +63,11 @@ compliance:
 swing_feedback:
   placement: 1.0
   leveling: 1.0
+  # During recovery steps only (gyro+step, fuzzy+step): the placement also turns the swing pose back
+  # by the trunk's measured tilt about the stance sole's edge, so a tipped robot's foot reaches the
+  # ground where the plan puts it. Off: it did land the foot there, but pushed forward while standing
+  # the robot then fell at lower impulses (gyro+step 1.54 against 1.66 N*s; docs/results.md).
+  tilt: 0.0
 
 # balance.mode, what closes the balance loop (--balance overrides it):
 #   preview: preview control alone (u_s = 0, no IMU joint feedback), the paper's baseline;
@@ -148,6 +153,17 @@ step_adjust:
   max_inward: 0.005           # towards the stance foot: the feet must not collide
   max_rate: 0.6               # m/s
   min_time_to_touchdown: 0.06 # s
+  # Standing: past the trigger, step with the foot on the capture point's side after a short shift
+  # (a walk's 0.4 s is too slow), then close the feet. That step may move fore-aft too.
+  step_out: true
+  step_out_shift: 0.1         # s
+  standing_max_forward: 0.05  # m
+  standing_max_backward: 0.04 # m
+  # Sideways the push-side foot carries the robot (rolled onto its edge) and cannot lift: a step out
+  # lowered the threshold (measured), so only mostly fore-aft pushes step out unless this is true.
+  step_out_sideways: false
+  step_out_rearm: 1.0         # s without a step out after a recovery (the trunk's rebound is no push)
+  recovery_hold: 0.6          # s a recovery lasts after the error was last past the trigger
 
 # The CM730's buttons (darwin-walk --buttons): START walks the --walk schedule and, pressed again,
 # finishes the step and stands; MODE (while standing) steps through `modes`. Which physical button

@@ -48,11 +48,11 @@ void print_summary(const WalkResult& r) {
   std::printf("darwin-walk: %s after %.2f s; %ld steps; ZMP tracking RMS (%s estimate vs reference) %.1f mm; "
               "bus: %llu transactions, %llu retries, %ld periods with a device missing; %d realtime overruns; "
               "%d goals clamped to servo limits, %d rate-limited; "
-              "balance %s, u_s RMS %.3f m/s^3, %d steps adjusted\n",
+              "balance %s, u_s RMS %.3f m/s^3, %d steps adjusted, %d steps out of standing\n",
               r.reason.c_str(), s.walked_s, s.steps, s.zmp_from_fsr ? "FSR" : "IMU", 1000.0 * s.zmp_rms_m,
               static_cast<unsigned long long>(s.bus.transactions), static_cast<unsigned long long>(s.bus.retries),
               s.faults.stale_periods, s.overruns, s.clamped_goals, s.rate_limited_goals, to_string(r.balance_mode), s.u_s_rms,
-              s.adjusted_steps);
+              s.adjusted_steps, s.step_outs);
 }
 
 // The paper's Fig. 5 data: F (integral gain Gi), G (state gain Gx), the parameters, then Gp(l).

@@ -162,7 +162,8 @@ void read(const yaml::Reader& r, const YAML::Node& root, WalkConfig& c) {
                         {"no_load_speed", num(c.no_load_speed, Range::above(0.0))}});
      }},
     {"swing_feedback", [&](const YAML::Node& n, const std::string& k) {
-       r.section(n, k, {{"placement", num(c.swing_feedback.placement)}, {"leveling", num(c.swing_feedback.leveling)}});
+       r.section(n, k, {{"placement", num(c.swing_feedback.placement)}, {"leveling", num(c.swing_feedback.leveling)},
+                        {"tilt", num(c.swing_feedback.tilt)}});
      }},
     {"balance", [&](const YAML::Node& n, const std::string& k) {
        auto& b = c.balance;
@@ -262,7 +263,14 @@ void read(const yaml::Reader& r, const YAML::Node& root, WalkConfig& c) {
                         {"max_outward", num(sa.max_outward, metres)},
                         {"max_inward", num(sa.max_inward, Range::closed(0.0, 0.02))},
                         {"max_rate", num(sa.max_rate, Range::above(0.0))},
-                        {"min_time_to_touchdown", num(sa.min_time_to_touchdown, Range::at_least(0.0))}});
+                        {"min_time_to_touchdown", num(sa.min_time_to_touchdown, Range::at_least(0.0))},
+                        {"step_out", flag(sa.step_out)},
+                        {"step_out_shift", num(sa.step_out_shift, Range{0.0, 1.0, false, true})},
+                        {"standing_max_forward", num(sa.standing_max_forward, metres)},
+                        {"standing_max_backward", num(sa.standing_max_backward, metres)},
+                        {"step_out_sideways", flag(sa.step_out_sideways)},
+                        {"step_out_rearm", num(sa.step_out_rearm, Range::closed(0.0, 10.0))},
+                        {"recovery_hold", num(sa.recovery_hold, Range::closed(0.0, 10.0))}});
      }},
     {"buttons", [&](const YAML::Node& n, const std::string& k) {
        auto bit = [&r](int& dst) -> Handler {

@@ -60,7 +60,7 @@ struct WalkConfig {
   double velocity_lead_gain = 1.0;  // compliance.velocity_gain: 0 disables, 1 = the MX-28 model
   double no_load_speed = 5.76;      // rad/s, MX-28 at 12 V (data sheet: 55 rpm)
   // Swing foot re-targeted from the measured legs (core/swing_feedback.hpp).
-  SwingFeedbackParams swing_feedback{1.0, 1.0};
+  SwingFeedbackParams swing_feedback{1.0, 1.0, 0.0};
   BalanceMode balance_mode = BalanceMode::Gyro;  // balance.mode; --balance overrides it
   BalanceParams balance;            // IMU tilt/rate feedback on the leg goals (core/balance.hpp), gyro mode only
   StepAdjusterParams step_adjust;   // recovery steps (core/step_adjuster.hpp), modes gyro+step and fuzzy+step

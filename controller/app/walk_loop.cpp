@@ -141,8 +141,9 @@ std::vector<std::string> WalkLoop::log_columns() {
   for (const char* c : {"cp_est_x", "cp_est_y", "cp_ref_x", "cp_ref_y"}) columns.push_back(c);
   // Recovery steps (gyro+step, fuzzy+step; zeros otherwise): the high-passed capture-point error the
   // step adjuster sees, the offset it applies to the landing of step `step_target` (0: none), and
-  // how many steps it has moved so far (nominal footsteps: foot_* minus that offset while it lands).
-  for (const char* c : {"cp_err_x", "cp_err_y", "step_offset_x", "step_offset_y", "step_target", "steps_adjusted"})
+  // how many steps it has moved so far (nominal footsteps: foot_* minus that offset while it lands),
+  // and how many standing recoveries (a step out of standing) it has begun.
+  for (const char* c : {"cp_err_x", "cp_err_y", "step_offset_x", "step_offset_y", "step_target", "steps_adjusted", "step_outs"})
     columns.push_back(c);
   return columns;
 }
@@ -252,7 +253,12 @@ void WalkLoop::correct_legs(const TickOutput& out, std::array<double, io::kJoint
       right[j] = servo_to_ik_angle(Foot::Right, joint, state.position_rad[6 + 2 * j]);
       left[j] = servo_to_ik_angle(Foot::Left, joint, state.position_rad[7 + 2 * j]);
     }
-  const LegTargets t = swing_feedback_.update(out, left, right);
+  // During a recovery step the push has tipped the robot about its stance sole: the swing foot is
+  // placed against the measured tilt too (swing_feedback.tilt), so it lands where the plan says.
+  TrunkTilt tilt;
+  const bool tilted = steps_to_recover(mode_) && adjuster_.recovering(out.time) && trunk_.initialised() && state.imu_valid;
+  if (tilted) tilt = {trunk_.roll(), trunk_.pitch() - config_.generator.torso_pitch};
+  const LegTargets t = swing_feedback_.update(out, left, right, tilted ? &tilt : nullptr);
   for (int j = 0; j < kLegJointCount; ++j) {
     const auto joint = static_cast<LegJoint>(j);
     pose[6 + 2 * j] += ik_to_servo_angle(Foot::Right, joint, t.right[j] - out.right_leg[j] + lead.right[j]);
@@ -302,7 +308,7 @@ void WalkLoop::fill_row(double t, double t_run, const WalkCommand& command, cons
   row_.insert(row_.end(), {cp_est.x(), cp_est.y(), cp_ref.x(), cp_ref.y()});
   const StepAdjusterState& sa = adjuster_.state();
   row_.insert(row_.end(), {sa.error.x(), sa.error.y(), sa.offset.x(), sa.offset.y(), static_cast<double>(sa.target_index),
-                           static_cast<double>(sa.adjusted_steps)});
+                           static_cast<double>(sa.adjusted_steps), static_cast<double>(sa.step_outs)});
   row_pending_ = true;
 }
 
@@ -333,6 +339,7 @@ WalkResult WalkLoop::lost(const std::string& what) {
   r.stats = run_.stats;
   r.stats.faults = faults_.counts();
   r.stats.adjusted_steps = adjuster_.state().adjusted_steps;
+  r.stats.step_outs = adjuster_.state().step_outs;
   r.stats.bus = run_.robot->bus_stats();
   return r;
 }
@@ -348,6 +355,7 @@ WalkResult WalkLoop::finish() {
   out.stats = r.stats;
   out.stats.faults = faults_.counts();
   out.stats.adjusted_steps = adjuster_.state().adjusted_steps;
+  out.stats.step_outs = adjuster_.state().step_outs;
   out.stats.zmp_from_fsr = r.fsr_samples > r.zmp_samples / 2;
   out.stats.zmp_rms_m = r.zmp_samples ? std::sqrt(r.zmp_err_sq / static_cast<double>(r.zmp_samples)) : 0.0;
   out.stats.u_s_rms = r.u_s_samples ? std::sqrt(r.u_s_sq / static_cast<double>(r.u_s_samples)) : 0.0;
@@ -404,6 +412,7 @@ WalkResult WalkLoop::run(io::Robot& robot, std::span<const WalkSegment> schedule
     if (steps_to_recover(mode_) && estimator_.estimate().valid) {
       const Eigen::Vector2d error(balance.err_x(0) + balance.err_x(1) / omega_, balance.err_y(0) + balance.err_y(1) / omega_);
       balance.input.retarget = adjuster_.update(t, error, generator_.planner().steps());
+      balance.input.step_out = adjuster_.take_step_out();  // standing: step towards the push
     }
     const TickOutput out = generator_.tick(balance.input);
     if (out.retarget_refused) adjuster_.refused();

@@ -56,6 +56,7 @@ struct WalkStats {
   int clamped_goals = 0;      // goals clamped to the servo limits, summed over the periods
   int rate_limited_goals = 0; // goals held back by safety.max_goal_rate, summed over the periods
   int adjusted_steps = 0;     // landings moved by the recovery steps (gyro+step, fuzzy+step)
+  int step_outs = 0;          // recoveries from standing begun (a step out, then the feet closed)
   FaultCounts faults;         // stale and failed periods (fault_policy.hpp)
   hil::BusStats bus;          // at the end of the run
 };

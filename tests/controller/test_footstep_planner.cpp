@@ -277,3 +277,63 @@ TEST(FootstepPlanner, RetargetMovesALandingInFlightAndTheWalkGoesOnFromThere) {
   EXPECT_FALSE(pl.retarget(second.t_touchdown + 0.01, second.index, moved));
   EXPECT_FALSE(pl.retarget(now, 999, moved));
 }
+
+TEST(FootstepPlanner, StepOutOfStandingTakesOneQuickStepClosesTheFeetAndStandsAgain) {
+  auto pl = make();
+  const FootstepPlannerParams& P = pl.params();
+  pl.update(0.0, {});
+  const double now = 1.0;
+  pl.update(now, {});
+  ASSERT_TRUE(pl.step_out(now, Foot::Left, 0.1));
+  ASSERT_EQ(pl.steps().size(), 2u);
+  check_plan(pl);
+  const Footstep out = pl.steps()[0], close = pl.steps()[1];
+  EXPECT_EQ(out.swing, Foot::Left);
+  EXPECT_TRUE(out.first);
+  EXPECT_FALSE(out.closing);
+  EXPECT_DOUBLE_EQ(out.t_begin, now);
+  EXPECT_DOUBLE_EQ(out.t_liftoff, now + 0.1) << "the short shift, not the walk's initial_shift_duration";
+  EXPECT_DOUBLE_EQ(out.to.x, out.from.x) << "in place until retargeted";
+  EXPECT_DOUBLE_EQ(out.to.y, out.from.y);
+  EXPECT_EQ(close.swing, Foot::Right);
+  EXPECT_TRUE(close.closing);
+  // The shift moves the ZMP support from both feet to the stance (right) foot in 0.1 s.
+  GaitSample g = pl.sample(now + 0.05);
+  EXPECT_EQ(g.phase, GaitPhase::DoubleSupport);
+  EXPECT_EQ(g.from, Support::Both);
+  EXPECT_EQ(g.to, Support::Right);
+  EXPECT_NEAR(g.fraction(), 0.5, 1e-9);
+  EXPECT_EQ(pl.sample(now + 0.15).phase, GaitPhase::SingleSupport);
+  EXPECT_EQ(pl.sample(close.t_end + 0.01).phase, GaitPhase::Standing);
+  // No second recovery while one is under way, nor while walking.
+  EXPECT_FALSE(pl.step_out(now + 0.2, Foot::Right, 0.1));
+  // Moved outward, the closing foot lands beside it: feet side by side, 2d apart, standing again.
+  ASSERT_TRUE(pl.retarget(now + 0.2, out.index, {out.to.x + 0.03, out.to.y + 0.03}));
+  const Footstep moved_close = pl.steps()[1];
+  EXPECT_TRUE(moved_close.closing);
+  EXPECT_NEAR(moved_close.to.x, out.to.x + 0.03, 1e-12);
+  EXPECT_NEAR(moved_close.to.y, out.to.y + 0.03 - 2 * P.half_separation, 1e-12);
+  for (double t = now + 0.2; t < moved_close.t_end + 1.0; t += 0.01) pl.update(t, {});
+  EXPECT_FALSE(pl.walking());
+  EXPECT_EQ(pl.sample(moved_close.t_end + 1.0).phase, GaitPhase::Standing);
+
+  auto walking = make();
+  walking.update(0.0, {0.1, 0, 0, true});
+  EXPECT_FALSE(walking.step_out(0.01, Foot::Left, 0.1));
+  EXPECT_FALSE(make().step_out(0.0, Foot::Left, 0.0)) << "a shift of no time";
+}
+
+TEST(FootstepPlanner, AWalkAfterAStepOutNumbersItsStepsOn) {
+  auto pl = make();
+  pl.update(0.0, {});
+  ASSERT_TRUE(pl.step_out(0.0, Foot::Right, 0.1));
+  const int last = pl.steps().back().index;
+  const double t_end = pl.steps().back().t_end;
+  pl.update(t_end + 0.01, {0.1, 0, 0, true});  // the closing step is still retained
+  const auto& st = pl.steps();
+  ASSERT_GT(st.size(), 2u);
+  EXPECT_EQ(st.front().index, last);
+  EXPECT_EQ(st[1].index, last + 1) << "an index names one step";
+  EXPECT_TRUE(st[1].first);
+  check_plan(pl);
+}

@@ -181,3 +181,52 @@ TEST(SwingFeedback, WeightsFadeWithTheLoadShare) {
   EXPECT_FALSE(validate(SwingFeedbackParams{1.5, 0.5}).empty());
   EXPECT_FALSE(validate(SwingFeedbackParams{1.0, -0.1}).empty());
 }
+
+// The tilt correction cross-checked against geometry: tip the whole robot (torso and stance sole
+// together, the stance leg as planned) about the stance sole's toe or side edge by a known rotation;
+// the corrected swing sole, carried through that tipped torso into the world, lands where the plan
+// puts it (flat, same place). Without tilt it would be carried off with the robot.
+TEST(SwingFeedback, TiltPlacesTheSwingSoleWhereThePlanHasItInTheWorld) {
+  const TickOutput o = single_support_right();  // left foot swinging, right stance
+  SwingFeedbackParams p{1.0, 0.0, 1.0};
+  SwingFootFeedback f(p);
+  const Eigen::Isometry3d stance_in_torso = leg_forward_kinematics(Foot::Right, o.right_leg);
+  const Eigen::Isometry3d swing_in_torso = leg_forward_kinematics(Foot::Left, o.left_leg);
+  // The plan's world: the stance sole at the origin, flat.
+  const Eigen::Isometry3d world_torso_planned = stance_in_torso.inverse();
+  const Eigen::Isometry3d world_swing_planned = world_torso_planned * swing_in_torso;
+  struct Case {
+    double roll, pitch;
+    Eigen::Vector3d pivot;  // in the stance (right) sole frame
+  };
+  for (const Case& c : {Case{0.0, 0.35, {p.sole_front, 0, 0}},          // nose down 20 deg: about the toe
+                        Case{0.0, -0.2, {-p.sole_back, 0, 0}},          // back: about the heel
+                        Case{0.2, 0.0, {0, -p.sole_outer, 0}},          // right side down: the right sole's outer edge
+                        Case{-0.15, 0.0, {0, p.sole_inner, 0}}}) {      // left side down: its inner edge
+    TrunkTilt tilt{c.roll, c.pitch};
+    const Eigen::Matrix3d e = (Eigen::AngleAxisd(c.pitch, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(c.roll, Eigen::Vector3d::UnitX())).toRotationMatrix();
+    // The robot tipped about the pivot: the torso's orientation error is e (torso frame).
+    const Eigen::Matrix3d sole_rot = stance_in_torso.linear().transpose() * e * stance_in_torso.linear();
+    Eigen::Isometry3d about_pivot = Eigen::Isometry3d::Identity();
+    about_pivot.linear() = sole_rot;
+    about_pivot.translation() = c.pivot - sole_rot * c.pivot;
+    const Eigen::Isometry3d world_torso_tipped = about_pivot * world_torso_planned;
+    ASSERT_LT((world_torso_tipped.linear() - world_torso_planned.linear() * e).norm(), 1e-9) << "the torso tipped by e";
+    const LegTargets t = f.update(o, o.left_leg, o.right_leg, &tilt);
+    const Eigen::Isometry3d world_swing = world_torso_tipped * leg_forward_kinematics(Foot::Left, t.left);
+    EXPECT_LT((world_swing.translation() - world_swing_planned.translation()).norm(), 1e-6)
+        << "roll " << c.roll << " pitch " << c.pitch;
+    EXPECT_LT((world_swing.linear() - world_swing_planned.linear()).norm(), 1e-6) << "the sole stays level";
+    // Without the tilt the foot goes with the robot: far off.
+    const LegTargets untilted = f.update(o, o.left_leg, o.right_leg);
+    const Eigen::Isometry3d carried = world_torso_tipped * leg_forward_kinematics(Foot::Left, untilted.left);
+    EXPECT_GT((carried.translation() - world_swing_planned.translation()).norm(), 0.005);
+    EXPECT_EQ(t.right, o.right_leg) << "the stance leg is never re-targeted";
+  }
+  // tilt 0 ignores the tilt.
+  SwingFootFeedback no_tilt({1.0, 0.0, 0.0});
+  TrunkTilt tilt{0.1, 0.2};
+  const LegTargets a = no_tilt.update(o, o.left_leg, o.right_leg, &tilt), b = no_tilt.update(o, o.left_leg, o.right_leg);
+  EXPECT_EQ(a.left, b.left);
+}

@@ -174,4 +174,83 @@ TEST(StepAdjuster, ALandingMovedToTheLimitsIsReachableByTheLegs) {
   EXPECT_GT(moved, 50);
 }
 
+// Standing (no walk): past the trigger the adjuster asks once for a step out with the foot on the
+// capture point's side, and then moves that step's landing towards the error within the standing
+// limits (fore-aft too); the pattern generator takes the step, closes the feet and stands again
+// with IK holding all along. Below the trigger, or with step_out off, nothing moves.
+TEST(StepAdjuster, StandingPastTheTriggerStepsOutWithTheFootOnThePushSideAndStandsAgain) {
+  PatternGeneratorParams gp;
+  gp.planner.timing.single_support = 0.4;
+  gp.planner.timing.double_support = 0.1;
+  gp.swing.lift_height = 0.02;
+  StepAdjusterParams p;
+  p.warmup = 0.5;
+  for (const double push_y : {0.08, -0.08}) {
+    auto wpg = WalkingPatternGenerator::create(gp);
+    ASSERT_TRUE(wpg);
+    wpg->reset();
+    auto adj = StepAdjuster::create(p);
+    ASSERT_TRUE(adj);
+    const Foot expected = push_y > 0 ? Foot::Left : Foot::Right;
+    int outs = 0, moves = 0;
+    Eigen::Vector2d nominal(0, 0), last(0, 0);
+    for (int k = 0; k < 400; ++k) {
+      const double now = k * wpg->period();
+      // A push at 1 s: 0.1 m forward and 0.08 m sideways of capture-point error for 0.3 s; its
+      // rebound at 2.4 s (backwards, right after the recovery ended) steps out no more (rearm).
+      Eigen::Vector2d error(0, 0);
+      if (now >= 1.0 && now < 1.3) error = {0.1, push_y};
+      if (now >= 2.4 && now < 2.7) error = {-0.1, -push_y};
+      TickInput in;
+      in.retarget = adj->update(now, error, wpg->planner().steps());
+      in.step_out = adj->take_step_out();
+      if (in.step_out) {
+        ++outs;
+        EXPECT_GE(now, 1.0);
+        EXPECT_EQ(in.step_out->swing, expected);
+        EXPECT_DOUBLE_EQ(in.step_out->shift_duration, p.step_out_shift);
+      }
+      if (in.retarget) {
+        const Footstep& s = wpg->planner().steps().front();
+        EXPECT_EQ(in.retarget->index, s.index);
+        if (moves++ == 0) nominal = {s.to.x, s.to.y};
+        last = in.retarget->to;
+      }
+      const TickOutput out = wpg->tick(in);
+      ASSERT_EQ(out.status, TickStatus::Ok) << "tick " << k;
+      if (in.step_out) EXPECT_TRUE(out.stepped_out);
+    }
+    EXPECT_EQ(outs, 1);
+    EXPECT_EQ(adj->state().step_outs, 1);
+    EXPECT_GT(moves, 0);
+    // Forward to the standing limit, outward to max_outward.
+    EXPECT_NEAR(last.x() - nominal.x(), p.standing_max_forward, 1e-9);
+    EXPECT_NEAR(last.y() - nominal.y(), (push_y > 0 ? 1 : -1) * p.max_outward, 1e-9);
+    EXPECT_FALSE(wpg->planner().walking()) << "standing again after the step and the closing step";
+    const GaitSample g = wpg->planner().sample(399 * wpg->period());
+    EXPECT_EQ(g.phase, GaitPhase::Standing);
+    EXPECT_NEAR(std::abs(g.left.y - g.right.y), 2 * gp.planner.half_separation, 1e-9) << "feet closed";
+    EXPECT_NEAR(g.left.x, g.right.x, 1e-9);
+  }
+
+  // Below the trigger, with step_out off, or pushed mostly sideways (step_out_sideways off): no step.
+  struct Case {
+    bool enabled;
+    Eigen::Vector2d error;
+  };
+  for (const Case& c : {Case{true, {0.02, 0.03}}, Case{false, {0.1, 0.1}}, Case{true, {0.05, -0.1}}}) {
+    StepAdjusterParams q = p;
+    q.step_out = c.enabled;
+    auto adj = StepAdjuster::create(q);
+    auto pl = FootstepPlanner::create({});
+    const Eigen::Vector2d error = c.error;
+    for (int k = 0; k < 300; ++k) {
+      const double now = k * 0.01;
+      pl->update(now, {});
+      EXPECT_FALSE(adj->update(now, now > 1 ? error : Eigen::Vector2d(0, 0), pl->steps()));
+      EXPECT_FALSE(adj->take_step_out());
+    }
+  }
+}
+
 }  // namespace

@@ -88,7 +88,7 @@ CommandStatus FootstepPlanner::evaluate(const WalkCommand& c) const {
 }
 
 Footstep FootstepPlanner::next_step(const Footstep* prev, double t_begin, bool closing,
-                                    const Foot* forced_swing) const {
+                                    const Foot* forced_swing, double shift_duration, bool in_place) const {
   const auto& P = params_;
   Footstep s;
   Pose2D w;
@@ -98,7 +98,7 @@ Footstep FootstepPlanner::next_step(const Footstep* prev, double t_begin, bool c
     s.stance = prev->to;
     s.from = prev->stance;
     w = prev->walk_frame;
-    s.t_liftoff = prev->t_end;
+    s.t_begin = s.t_liftoff = prev->t_end;
   } else {
     // First step of a walk, from the feet at the end of what is planned so far.
     Pose2D left = rest_left_, right = rest_right_;
@@ -110,17 +110,19 @@ Footstep FootstepPlanner::next_step(const Footstep* prev, double t_begin, bool c
     Foot swing = Foot::Right;  // paper: the right foot swings first unless moving left
     if (c.vy > 0 || (c.vy == 0 && c.yaw_rate > 0)) swing = Foot::Left;
     if (forced_swing) swing = *forced_swing;
-    s.index = 1;
+    // Numbered on from steps still kept from an earlier walk, so an index names one step.
+    s.index = steps_.empty() ? 1 : steps_.back().index + 1;
     s.first = true;
     s.swing = swing;
     s.from = swing == Foot::Left ? left : right;
     s.stance = swing == Foot::Left ? right : left;
     w = midpoint_frame(left, right);
-    s.t_liftoff = t_begin + P.initial_shift_duration;
+    s.t_begin = t_begin;
+    s.t_liftoff = t_begin + shift_duration;
   }
   s.closing = closing;
   Pose2D inc;
-  if (!closing) {
+  if (!closing && !in_place) {
     const double T = P.timing.period();
     const auto& l = P.limits;
     const auto& c = command_;
@@ -149,10 +151,10 @@ void FootstepPlanner::replan(double now) {
   if (!removed.first) return;  // extension continues from the last committed step
   // The first step of a walk was not lifted yet. If its initial shift has begun the ZMP is
   // already moving towards its stance foot, so the replacement keeps that foot and the timing.
-  const double t_begin = removed.t_liftoff - params_.initial_shift_duration;
-  const bool begun = now >= t_begin;
+  const bool begun = now >= removed.t_begin;
   if (!command_.walk && !begun) return;  // cancelled before anything moved
-  steps_.push_back(next_step(nullptr, t_begin, !command_.walk, begun ? &removed.swing : nullptr));
+  steps_.push_back(next_step(nullptr, removed.t_begin, !command_.walk, begun ? &removed.swing : nullptr,
+                             removed.t_liftoff - removed.t_begin));
 }
 
 CommandStatus FootstepPlanner::update(double now, const WalkCommand& cmd_in) {
@@ -187,14 +189,14 @@ CommandStatus FootstepPlanner::update(double now, const WalkCommand& cmd_in) {
 void FootstepPlanner::extend(double now) {
   if (!command_.walk) {
     if (!steps_.empty() && !steps_.back().closing)
-      steps_.push_back(next_step(&steps_.back(), 0, true, nullptr));
+      steps_.push_back(next_step(&steps_.back(), 0, true, nullptr, 0));
   } else {
     if (steps_.empty() || steps_.back().closing) {
       const double t_begin = steps_.empty() ? now : std::max(now, steps_.back().t_end);
-      steps_.push_back(next_step(nullptr, t_begin, false, nullptr));
+      steps_.push_back(next_step(nullptr, t_begin, false, nullptr, params_.initial_shift_duration));
     }
     while (steps_.back().t_end < now + params_.plan_ahead)
-      steps_.push_back(next_step(&steps_.back(), 0, false, nullptr));
+      steps_.push_back(next_step(&steps_.back(), 0, false, nullptr, 0));
   }
 }
 
@@ -210,6 +212,15 @@ bool FootstepPlanner::retarget(double now, int index, const Eigen::Vector2d& to)
   return true;
 }
 
+bool FootstepPlanner::step_out(double now, Foot swing, double shift_duration) {
+  if (command_.walk || !(shift_duration > 0) || !std::isfinite(shift_duration)) return false;
+  if (sample(now).phase != GaitPhase::Standing) return false;
+  // In place (the command, not walking, may still hold velocities): where it lands is retarget()'s.
+  steps_.push_back(next_step(nullptr, now, false, &swing, shift_duration, true));
+  extend(now);  // not walking: the closing step
+  return true;
+}
+
 GaitSample FootstepPlanner::sample(double t, std::size_t* hint) const {
   GaitSample g;
   if (steps_.empty()) {
@@ -217,9 +228,7 @@ GaitSample FootstepPlanner::sample(double t, std::size_t* hint) const {
     g.right = rest_right_;
     return g;
   }
-  auto start_of = [this](const Footstep& s) {
-    return s.first ? s.t_liftoff - params_.initial_shift_duration : s.t_liftoff;
-  };
+  auto start_of = [](const Footstep& s) { return s.t_begin; };
   std::size_t j = 0;
   if (hint && *hint < steps_.size() && t >= start_of(steps_[*hint])) j = *hint;
   for (; j < steps_.size(); ++j) {
@@ -241,7 +250,7 @@ GaitSample FootstepPlanner::sample(double t, std::size_t* hint) const {
       g.to = stance;
       g.step = &s;
       g.elapsed = t - start_of(s);
-      g.duration = params_.initial_shift_duration;
+      g.duration = s.t_liftoff - s.t_begin;
       return g;
     }
     if (t < s.t_touchdown) {

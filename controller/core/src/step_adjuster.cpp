@@ -17,6 +17,12 @@ std::string validate(const StepAdjusterParams& p) {
   if (!(p.max_rate > 0)) return "step_adjust.max_rate must be positive (m/s)";
   if (!(p.min_time_to_touchdown >= 0)) return "step_adjust.min_time_to_touchdown must be >= 0 (s)";
   if (!(p.warmup >= 0)) return "step_adjust.warmup must be >= 0 (s)";
+  if (!(p.step_out_shift > 0 && p.step_out_shift <= 1.0)) return "step_adjust.step_out_shift must be in (0, 1] s";
+  if (!(p.step_out_rearm >= 0 && p.step_out_rearm <= 10.0)) return "step_adjust.step_out_rearm must be in [0, 10] s";
+  if (!(p.recovery_hold >= 0 && p.recovery_hold <= 10.0)) return "step_adjust.recovery_hold must be in [0, 10] s";
+  if (!(p.standing_max_forward >= 0 && p.standing_max_backward >= 0) || p.standing_max_forward > 0.08 ||
+      p.standing_max_backward > 0.08)
+    return "step_adjust.standing_max_*: must be within [0, 0.08] m (the DARwIn-OP leg's reach)";
   return {};
 }
 
@@ -32,14 +38,29 @@ void StepAdjuster::reset() {
   nominal_.setZero();
   peak_.setZero();
   started_at_ = 0;
+  step_out_.reset();
+  stepping_out_ = false;
+  recovery_ended_ = -1e9;
+  last_active_ = -1e9;
+}
+
+bool StepAdjuster::recovering(double now) const {
+  return state_.target_index != 0 || stepping_out_ || now - last_active_ <= params_.recovery_hold;
+}
+
+std::optional<StepOut> StepAdjuster::take_step_out() {
+  auto r = step_out_;
+  step_out_.reset();
+  return r;
 }
 
 void StepAdjuster::refused() { state_.offset = applied_; }
 
-Eigen::Vector2d StepAdjuster::limit(const Eigen::Vector2d& offset, Foot swing, double yaw) const {
+Eigen::Vector2d StepAdjuster::limit(const Eigen::Vector2d& offset, Foot swing, double yaw, bool standing) const {
   const double c = std::cos(yaw), s = std::sin(yaw);
   double fwd = c * offset.x() + s * offset.y(), left = -s * offset.x() + c * offset.y();
-  fwd = std::clamp(fwd, -params_.max_backward, params_.max_forward);
+  fwd = standing ? std::clamp(fwd, -params_.standing_max_backward, params_.standing_max_forward)
+                 : std::clamp(fwd, -params_.max_backward, params_.max_forward);
   // Outward is +left for the left foot, -left for the right one.
   const double out = swing == Foot::Left ? left : -left;
   const double out_limited = std::clamp(out, -params_.max_inward, params_.max_outward);
@@ -67,12 +88,31 @@ std::optional<StepRetarget> StepAdjuster::update(double now, const Eigen::Vector
   if (state_.target_index != 0 && (!target || target->index != state_.target_index)) {
     state_.target_index = 0;
     state_.offset.setZero();
+    stepping_out_ = false;
     active_ = armed && state_.error.norm() > params_.trigger;
   }
-  if (!active_ || !target) return std::nullopt;
+  if (!target) active_ = armed && state_.error.norm() > params_.trigger;  // nothing to move: no latch
+  if (armed && state_.error.norm() > params_.trigger) last_active_ = now;
+  if (!active_) return std::nullopt;
+  if (!target) {
+    // Standing (every planned step is over): step out towards the capture point.
+    const bool standing = std::none_of(steps.begin(), steps.end(), [now](const Footstep& s) { return s.t_end > now; });
+    if (!steps.empty() && steps.back().closing) recovery_ended_ = std::max(recovery_ended_, steps.back().t_end);
+    const double yaw = steps.empty() ? 0.0 : steps.back().walk_frame.yaw;
+    const double fore_aft = std::cos(yaw) * state_.error.x() + std::sin(yaw) * state_.error.y();
+    const double lateral = -std::sin(yaw) * state_.error.x() + std::cos(yaw) * state_.error.y();
+    const bool direction_ok = params_.step_out_sideways || std::abs(fore_aft) >= std::abs(lateral);
+    if (standing && params_.step_out && !step_out_ && direction_ok && now - recovery_ended_ >= params_.step_out_rearm) {
+      step_out_ = StepOut{lateral >= 0 ? Foot::Left : Foot::Right, params_.step_out_shift};
+      stepping_out_ = true;
+      ++state_.step_outs;
+    }
+    return std::nullopt;
+  }
 
   if (state_.target_index == 0) {
     state_.target_index = target->index;
+    stepping_out_ = stepping_out_ && target->first;
     nominal_ = {target->to.x, target->to.y};
     state_.offset.setZero();
     applied_.setZero();
@@ -82,7 +122,7 @@ std::optional<StepRetarget> StepAdjuster::update(double now, const Eigen::Vector
   // The peak in the direction the push first showed: a swing back does not reverse the landing.
   if (state_.error.norm() > peak_.norm() && (peak_.squaredNorm() == 0 || state_.error.dot(peak_) > 0)) peak_ = state_.error;
   // Towards gain * the peak error, at most max_rate * period per tick.
-  const Eigen::Vector2d want = limit(params_.gain * peak_, target->swing, target->stance.yaw);
+  const Eigen::Vector2d want = limit(params_.gain * peak_, target->swing, target->stance.yaw, stepping_out_ && target->first);
   Eigen::Vector2d step = want - state_.offset;
   const double max_step = params_.max_rate * params_.period;
   if (step.norm() > max_step) step *= max_step / step.norm();

@@ -156,6 +156,7 @@ TickOutput WalkingPatternGenerator::tick(const TickInput& in) {
   out.tick = tick_;
   out.time = t;
   out.command_status = planner_.update(t, in.command);
+  if (in.step_out) out.stepped_out = planner_.step_out(t, in.step_out->swing, in.step_out->shift_duration);
   if (in.retarget) {
     if (landing_reachable(*in.retarget)) planner_.retarget(t, in.retarget->index, in.retarget->to);
     else out.retarget_refused = true;

@@ -104,6 +104,24 @@ std::vector<std::pair<std::string, double>> flatten(const WalkConfig& c) {
   add("startup.cm730_model", c.startup_checks.cm730_model);
   add("startup.servo_model", c.startup_checks.servo_model);
   add("startup.min_servo_firmware", c.startup_checks.min_servo_firmware);
+  const auto& sa = c.step_adjust;
+  add("step_adjust.trigger", sa.trigger);
+  add("step_adjust.gain", sa.gain);
+  add("step_adjust.high_pass_time", sa.high_pass_time);
+  add("step_adjust.max_forward", sa.max_forward);
+  add("step_adjust.max_backward", sa.max_backward);
+  add("step_adjust.max_outward", sa.max_outward);
+  add("step_adjust.max_inward", sa.max_inward);
+  add("step_adjust.max_rate", sa.max_rate);
+  add("step_adjust.min_time_to_touchdown", sa.min_time_to_touchdown);
+  add("step_adjust.step_out", sa.step_out);
+  add("step_adjust.step_out_shift", sa.step_out_shift);
+  add("step_adjust.standing_max_forward", sa.standing_max_forward);
+  add("step_adjust.standing_max_backward", sa.standing_max_backward);
+  add("step_adjust.step_out_sideways", sa.step_out_sideways);
+  add("step_adjust.step_out_rearm", sa.step_out_rearm);
+  add("step_adjust.recovery_hold", sa.recovery_hold);
+  add("swing_feedback.tilt", c.swing_feedback.tilt);
   add("buttons.mode_bit", c.buttons.mode_bit);
   add("buttons.start_bit", c.buttons.start_bit);
   for (std::size_t i = 0; i < c.buttons.modes.size(); ++i)

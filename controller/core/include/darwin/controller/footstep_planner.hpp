@@ -92,10 +92,11 @@ struct Footstep {
   Pose2D to;                // swing foot at touch-down
   Pose2D stance;            // the other foot, fixed during the step
   Pose2D walk_frame;        // W after this step
+  double t_begin = 0;       // start of the step: the initial shift's start for a first step, else t_liftoff
   double t_liftoff = 0;
   double t_touchdown = 0;
   double t_end = 0;         // end of the double support that follows touch-down
-  bool first = false;       // preceded by the initial shift (from t_liftoff - initial_shift)
+  bool first = false;       // preceded by the initial shift [t_begin, t_liftoff)
   bool closing = false;     // lands beside the stance foot; the walk ends at t_end
   CommandStatus status;     // clamping applied when this step was planned
   StepVector c;             // the realised paper c of this step
@@ -141,13 +142,19 @@ class FootstepPlanner {
   // step or it has landed.
   bool retarget(double now, int index, const Eigen::Vector2d& to);
 
+  // Standing push recovery: from standing (no walk commanded, the plan at rest at `now`), one step
+  // of `swing` after an initial shift of `shift_duration` (shorter than a walk's, to lift the foot
+  // in time), landing where the feet stand (retarget() moves it), then the closing step of the
+  // other foot beside it and standing again. false (nothing changed) when not standing.
+  bool step_out(double now, Foot swing, double shift_duration);
+
   const std::vector<Footstep>& steps() const { return steps_; }
   const WalkCommand& command() const { return command_; }
   bool walking() const { return !steps_.empty(); }
 
  private:
   Footstep next_step(const Footstep* prev, double t_begin, bool closing,
-                     const Foot* forced_swing) const;
+                     const Foot* forced_swing, double shift_duration, bool in_place = false) const;
   CommandStatus evaluate(const WalkCommand& c) const;
   void replan(double now);
   // Appends steps after the last one as the command asks (a closing step, or steps to plan_ahead).

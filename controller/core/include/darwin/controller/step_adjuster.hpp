@@ -38,6 +38,24 @@ struct StepAdjusterParams {
   double max_rate = 0.6;            // m/s: how fast a landing may move (the swing foot follows it)
   double min_time_to_touchdown = 0.06;  // s: closer to touch-down the landing is left alone
   double warmup = 1.0;              // s after reset() without triggers (the estimate settles)
+  // Standing push recovery: past the trigger while standing, step with the foot on the side the
+  // capture point went (the other would cross over), after an initial shift of step_out_shift
+  // (a walk's 0.4 s is too slow: the capture point runs away in about 1/omega = 0.14 s), then
+  // close the feet. That step may also move fore-aft, within standing_max_forward/backward.
+  bool step_out = true;
+  double step_out_shift = 0.10;     // s
+  double standing_max_forward = 0.05, standing_max_backward = 0.04;  // m
+  // Pushed sideways, the robot rolls onto the push-side foot's outer edge: that foot carries all
+  // the weight and cannot lift (the other would cross over). Measured: a step out lowered the
+  // sideways standing threshold (1.93 against 2.09 N*s), so by default only a push that is mostly
+  // fore-aft (|fore-aft| >= |lateral| error) steps out.
+  bool step_out_sideways = false;
+  // No step out within this long after a recovery ends: the trunk's rebound after a caught push
+  // reverses the error, and a second step that chased it fell backwards (measured).
+  double step_out_rearm = 1.0;      // s
+  // A recovery lasts while a landing moves or a step out is under way, and this long after the
+  // error was last past the trigger (recovering(): what turns the swing foot's tilt correction on).
+  double recovery_hold = 0.6;       // s
 };
 std::string validate(const StepAdjusterParams& p);
 
@@ -46,7 +64,9 @@ struct StepAdjusterState {
   Eigen::Vector2d offset = Eigen::Vector2d::Zero();    // applied to the target step's landing
   int target_index = 0;                                // step being moved (0: none)
   int adjusted_steps = 0;                              // steps moved since reset()
+  int step_outs = 0;                                   // standing recoveries begun since reset()
 };
+
 
 class StepAdjuster {
  public:
@@ -60,13 +80,17 @@ class StepAdjuster {
   // The last retarget was refused (out of the leg's reach): the offset goes back to the last one
   // applied, so the state and the log say where the landing really is.
   void refused();
+  // The standing recovery update() asked for, once: the caller passes it to the pattern generator.
+  std::optional<StepOut> take_step_out();
+  // A recovery is under way at `now` (the time of the last update()).
+  bool recovering(double now) const;
   const StepAdjusterState& state() const { return state_; }
   const StepAdjusterParams& params() const { return params_; }
 
  private:
   explicit StepAdjuster(const StepAdjusterParams& p) : params_(p) {}
   // The limited offset for a step whose swing foot is `swing`, heading `yaw`.
-  Eigen::Vector2d limit(const Eigen::Vector2d& offset, Foot swing, double yaw) const;
+  Eigen::Vector2d limit(const Eigen::Vector2d& offset, Foot swing, double yaw, bool standing) const;
   StepAdjusterParams params_;
   StepAdjusterState state_;
   Eigen::Vector2d slow_ = Eigen::Vector2d::Zero();
@@ -76,6 +100,10 @@ class StepAdjuster {
   Eigen::Vector2d peak_ = Eigen::Vector2d::Zero();     // largest error seen while moving this step
   Eigen::Vector2d applied_ = Eigen::Vector2d::Zero();  // the offset before the last retarget
   double started_at_ = 0;
+  std::optional<StepOut> step_out_;  // asked for, not yet taken
+  bool stepping_out_ = false;        // the target is a standing recovery's step
+  double recovery_ended_ = -1e9;     // when the last standing recovery's steps were over
+  double last_active_ = -1e9;        // the last update() with the error past the trigger
 };
 
 }  // namespace darwin::controller

@@ -29,6 +29,21 @@ namespace darwin::controller {
 struct SwingFeedbackParams {
   double placement = 0.0;  // 0 disables, 1 = the full correction
   double leveling = 0.0;   // 0 disables, 1 = the full correction
+  // Tilt (used only when update() is given the trunk's tilt, i.e. during recovery steps): a push tips
+  // the whole robot about the stance sole's edge (forward pushes: 20-25 deg about the toe), and a
+  // swing foot placed in the torso frame then lands in the air or not at all. With tilt, placement
+  // also turns the plan's swing pose about that edge by the measured tilt, so the foot goes where the
+  // plan puts it in the world. 0 disables, 1 = the full correction.
+  double tilt = 0.0;
+  // The sole's edges from the sole frame's origin (under the ankle), m: the pivots of the tilt.
+  // docs/darwin-op-model.md 6.1: a 0.105 x 0.066 m sole centred 6 mm behind and 11 mm outside the ankle.
+  double sole_front = 0.0465, sole_back = 0.0585, sole_outer = 0.044, sole_inner = 0.022;
+};
+
+// The trunk's tilt relative to the plan's (measured minus planned, rad; pitch > 0 nose down,
+// roll > 0 right side down).
+struct TrunkTilt {
+  double roll = 0, pitch = 0;
 };
 std::string validate(const SwingFeedbackParams& p);  // empty when valid
 
@@ -44,13 +59,17 @@ class SwingFootFeedback {
   // Leg angles to command instead of out.left_leg / out.right_leg, given both legs' angles as the
   // encoders read them (IK convention; the answer to the previous goals). Pass the planned angles when
   // no reading is available: the corrections are then zero. No allocation.
-  LegTargets update(const TickOutput& out, const LegAngles& measured_left, const LegAngles& measured_right);
+  // With `tilt` (and params.tilt > 0) the placement also undoes the robot's tilt about the stance sole.
+  LegTargets update(const TickOutput& out, const LegAngles& measured_left, const LegAngles& measured_right,
+                    const TrunkTilt* tilt = nullptr);
   // The weight w each leg got in the last update.
   double weight(Foot f) const { return f == Foot::Left ? weight_left_ : weight_right_; }
 
  private:
   LegAngles corrected(Foot side, double w, const LegAngles& plan, const LegAngles& plan_other,
-                      const LegAngles& measured, const LegAngles& measured_other) const;
+                      const LegAngles& measured, const LegAngles& measured_other, const TrunkTilt* tilt) const;
+  // The stance sole's rotation about its edge (in its own frame) for the trunk's tilt.
+  Eigen::Isometry3d sole_tilt(Foot stance, const Eigen::Isometry3d& stance_planned, const TrunkTilt& tilt) const;
 
   SwingFeedbackParams params_;
   LegGeometry geometry_;

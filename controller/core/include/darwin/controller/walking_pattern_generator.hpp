@@ -56,9 +56,16 @@ struct StepRetarget {
   Eigen::Vector2d to = Eigen::Vector2d::Zero();
 };
 
+// Begin a recovery from standing (FootstepPlanner::step_out), before the tick samples the plan.
+struct StepOut {
+  Foot swing = Foot::Right;
+  double shift_duration = 0.1;  // s
+};
+
 struct TickInput {
   WalkCommand command;
   ZeroedVector2d u_s;  // supervisory term (x, y), enters eq. 11 as u = ... - u_s (COM jerk, m/s^3)
+  std::optional<StepOut> step_out;
   std::optional<StepRetarget> retarget;
 };
 
@@ -71,6 +78,7 @@ struct TickOutput {
   IkStatus ik_right = IkStatus::Ok;
   CommandStatus command_status;
   bool retarget_refused = false;         // TickInput::retarget was not applied: its landing is out of the leg's reach
+  bool stepped_out = false;              // TickInput::step_out began a recovery step (false: not standing)
 
   std::int64_t tick = 0;
   double time = 0;                       // tick * T
