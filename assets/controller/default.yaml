@@ -65,8 +65,9 @@ swing_feedback:
   leveling: 1.0
   # During recovery steps only (gyro+step, fuzzy+step): the placement also turns the swing pose back
   # by the trunk's measured tilt about the stance sole's edge, so a tipped robot's foot reaches the
-  # ground where the plan puts it. Off: it did land the foot there, but pushed forward while standing
-  # the robot then fell at lower impulses (gyro+step 1.54 against 1.66 N*s; docs/results.md).
+  # ground where the plan puts it. Off: it did land the foot there, but the robot then fell at lower
+  # impulses (gyro+step, paper's push +y: 0.82 against 2.31 N*s; standing +x 1.54 against 1.66;
+  # docs/results.md).
   tilt: 0.0
 
 # balance.mode, what closes the balance loop (--balance overrides it):
