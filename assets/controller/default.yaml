@@ -165,6 +165,7 @@ step_adjust:
   step_out_sideways: false
   step_out_rearm: 1.0         # s without a step out after a recovery (the trunk's rebound is no push)
   recovery_hold: 0.6          # s a recovery lasts after the error was last past the trigger
+  supervisor_share: 1.0       # fuzzy+step: the share of u_s kept while recovering
 
 # The CM730's buttons (darwin-walk --buttons): START walks the --walk schedule and, pressed again,
 # finishes the step and stands; MODE (while standing) steps through `modes`. Which physical button

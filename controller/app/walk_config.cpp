@@ -270,7 +270,8 @@ void read(const yaml::Reader& r, const YAML::Node& root, WalkConfig& c) {
                         {"standing_max_backward", num(sa.standing_max_backward, metres)},
                         {"step_out_sideways", flag(sa.step_out_sideways)},
                         {"step_out_rearm", num(sa.step_out_rearm, Range::closed(0.0, 10.0))},
-                        {"recovery_hold", num(sa.recovery_hold, Range::closed(0.0, 10.0))}});
+                        {"recovery_hold", num(sa.recovery_hold, Range::closed(0.0, 10.0))},
+                        {"supervisor_share", num(sa.supervisor_share, Range::closed(0.0, 1.0))}});
      }},
     {"buttons", [&](const YAML::Node& n, const std::string& k) {
        auto bit = [&r](int& dst) -> Handler {

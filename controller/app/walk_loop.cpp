@@ -220,6 +220,9 @@ WalkLoop::BalanceTerms WalkLoop::balance_terms(const TickOutput& sent) {
   } else {
     b.input.u_s = supervisor_.crisp(b.err_x, b.err_y);
   }
+  // fuzzy+step: while a recovery step moves the plan, the plan's COM is no longer the one the
+  // supervisor's error was measured against (step_adjust.supervisor_share).
+  if (steps_to_recover(mode_) && adjuster_.recovering(sent.time)) b.input.u_s *= config_.step_adjust.supervisor_share;
   return b;
 }
 

@@ -20,6 +20,7 @@ std::string validate(const StepAdjusterParams& p) {
   if (!(p.step_out_shift > 0 && p.step_out_shift <= 1.0)) return "step_adjust.step_out_shift must be in (0, 1] s";
   if (!(p.step_out_rearm >= 0 && p.step_out_rearm <= 10.0)) return "step_adjust.step_out_rearm must be in [0, 10] s";
   if (!(p.recovery_hold >= 0 && p.recovery_hold <= 10.0)) return "step_adjust.recovery_hold must be in [0, 10] s";
+  if (!(p.supervisor_share >= 0 && p.supervisor_share <= 1.0)) return "step_adjust.supervisor_share must be in [0, 1]";
   if (!(p.standing_max_forward >= 0 && p.standing_max_backward >= 0) || p.standing_max_forward > 0.08 ||
       p.standing_max_backward > 0.08)
     return "step_adjust.standing_max_*: must be within [0, 0.08] m (the DARwIn-OP leg's reach)";

@@ -121,6 +121,7 @@ std::vector<std::pair<std::string, double>> flatten(const WalkConfig& c) {
   add("step_adjust.step_out_sideways", sa.step_out_sideways);
   add("step_adjust.step_out_rearm", sa.step_out_rearm);
   add("step_adjust.recovery_hold", sa.recovery_hold);
+  add("step_adjust.supervisor_share", sa.supervisor_share);
   add("swing_feedback.tilt", c.swing_feedback.tilt);
   add("buttons.mode_bit", c.buttons.mode_bit);
   add("buttons.start_bit", c.buttons.start_bit);

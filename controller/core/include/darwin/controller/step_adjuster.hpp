@@ -56,6 +56,8 @@ struct StepAdjusterParams {
   // A recovery lasts while a landing moves or a step out is under way, and this long after the
   // error was last past the trigger (recovering(): what turns the swing foot's tilt correction on).
   double recovery_hold = 0.6;       // s
+  // The share of the supervisory term u_s (fuzzy+step) kept while recovering(): the walk loop's.
+  double supervisor_share = 1.0;
 };
 std::string validate(const StepAdjusterParams& p);
 
