@@ -3,8 +3,13 @@
 // the controller's own belief.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <thread>
 #include <fstream>
 #include <algorithm>
 #include <map>
@@ -17,6 +22,46 @@
 #include "darwin/experiment/run_table.hpp"
 
 namespace {
+
+// Waits (polling, up to `limit`) until the CSV file at `path`, as far as it is written, has more than
+// `min_rows` whole rows and, if `column` is given, a last whole row whose `column` exceeds `above`.
+// A fixed sleep instead would measure the machine's load, not the program.
+bool wait_for_rows(const std::filesystem::path& path, std::size_t min_rows, std::chrono::seconds limit,
+                   const std::string& column = "", double above = 0) {
+  const auto until = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < until) {
+    std::ifstream in(path);
+    std::string header, line, last_whole;
+    std::size_t rows = 0;
+    if (std::getline(in, header)) {
+      while (std::getline(in, line))
+        if (!in.eof()) last_whole = line, ++rows;  // the line at EOF may be half written
+    }
+    bool ok = rows > min_rows;
+    if (ok && !column.empty()) {
+      std::size_t index = 0, start = 0;
+      bool found = false;
+      for (std::size_t i = 0; i <= header.size(); ++i)
+        if (i == header.size() || header[i] == ',') {
+          if (header.substr(start, i - start) == column) { found = true; break; }
+          ++index, start = i + 1;
+        }
+      ok = false;
+      if (found) {
+        std::size_t field = 0, from = 0;
+        for (std::size_t i = 0; i <= last_whole.size() && !ok; ++i)
+          if (i == last_whole.size() || last_whole[i] == ',') {
+            if (field == index) ok = std::strtod(last_whole.c_str() + from, nullptr) > above;
+            ++field, from = i + 1;
+          }
+      }
+    }
+    if (ok) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
 
 using darwin::sim::apptest::Process;
 using darwin::sim::apptest::SimProcess;
@@ -335,8 +380,8 @@ TEST(ClosedLoop, SigintFinishesTheStepAndStands) {
     SimProcess sim({"--plant", "ode", "--clock", "lockstep", "--log", truth_path.string()}, false);
     Process walk(DARWIN_WALK_EXE, {"--port", sim.link(), "--clock", "lockstep", "--timeout-margin-ms", "200", "--walk", "0.1,0,0@600"}, dir,
                  "darwin-walk");
-    // Let it get well into the walk (lockstep runs faster than real time), then interrupt.
-    std::this_thread::sleep_for(3000ms);
+    // Let it get well into the walk (0.15 m forward in the ground truth), then interrupt.
+    ASSERT_TRUE(wait_for_rows(truth_path, 300, 120s, "base_x", 0.15)) << "the walk did not get 0.15 m forward";
     ASSERT_TRUE(walk.running()) << walk.stderr_text();
     walk.signal(SIGINT);
     exit_code = walk.wait(60s);
@@ -365,7 +410,7 @@ TEST(ClosedLoop, VanishingRobotEndsTheRunWithOneLineAndAWholeLog) {
     auto sim = std::make_unique<SimProcess>(std::vector<std::string>{"--plant", "ode", "--clock", "lockstep"}, false);
     Process walk(DARWIN_WALK_EXE, {"--port", sim->link(), "--clock", "lockstep", "--walk", "0.1,0,0@600", "--log", log_path.string()},
                  dir, "darwin-walk");
-    std::this_thread::sleep_for(1500ms);
+    ASSERT_TRUE(wait_for_rows(log_path, 20, 120s)) << "darwin-walk wrote no log";
     ASSERT_TRUE(walk.running()) << walk.stderr_text();
     sim->process().signal(SIGKILL);  // the robot's USB cable is pulled
     const auto t0 = Clock::now();
