@@ -77,6 +77,9 @@ void BM_ControllerTickWithBusTraffic(benchmark::State& state) {
   hil::BusMaster bus(link, bus_config);
   controller::io::DxlRobotConfig robot_config;
   robot_config.power_on_settle = std::chrono::milliseconds(0);
+  // The loopback answers every READ with zeros (no model numbers, no voltage): the start-up checks,
+  // which darwin-walk runs once before moving, are not what this measures.
+  robot_config.checks.enabled = false;
   controller::io::DxlRobot robot(bus, robot_config);
   if (auto r = robot.connect(); !r.ok()) {
     state.SkipWithError(r.message.c_str());
