@@ -43,3 +43,12 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/deploy/CMakeLists.txt AND TARGET darwin-sim AND TARGET darwin-walk)
   add_subdirectory(deploy)
 endif()
+
+# Smoke runs of the benchmarks (a few iterations, no timing asserted): they must still run. A
+# benchmark that skips with an error prints "ERROR OCCURRED" and exits 0, so that text fails them.
+foreach(bench bench_controller_core bench_controller_tick)
+  if(TARGET ${bench})
+    add_test(NAME ${bench}_smoke COMMAND ${bench} --benchmark_min_time=0.001 --benchmark_repetitions=1)
+    set_tests_properties(${bench}_smoke PROPERTIES FAIL_REGULAR_EXPRESSION "ERROR OCCURRED" TIMEOUT 120 LABELS bench)
+  endif()
+endforeach()
