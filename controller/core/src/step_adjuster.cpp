@@ -42,7 +42,7 @@ void StepAdjuster::reset() {
   step_out_.reset();
   stepping_out_ = false;
   recovery_ended_ = -1e9;
-  stepped_out_ = false;
+  rearm_pending_ = false;
   last_active_ = -1e9;
 }
 
@@ -100,14 +100,14 @@ std::optional<StepRetarget> StepAdjuster::update(double now, const Eigen::Vector
     // Standing (every planned step is over): step out towards the capture point.
     const bool standing = std::none_of(steps.begin(), steps.end(), [now](const Footstep& s) { return s.t_end > now; });
     // Our last step out's steps are over: the rearm time counts from their end (not a walk's stop).
-    if (stepped_out_ && !steps.empty()) recovery_ended_ = steps.back().t_end, stepped_out_ = false;
+    if (rearm_pending_ && !steps.empty()) recovery_ended_ = steps.back().t_end, rearm_pending_ = false;
     const double yaw = steps.empty() ? 0.0 : steps.back().walk_frame.yaw;
     const double fore_aft = std::cos(yaw) * state_.error.x() + std::sin(yaw) * state_.error.y();
     const double lateral = -std::sin(yaw) * state_.error.x() + std::cos(yaw) * state_.error.y();
     const bool direction_ok = params_.step_out_sideways || std::abs(fore_aft) >= std::abs(lateral);
     if (standing && params_.step_out && !step_out_ && direction_ok && now - recovery_ended_ >= params_.step_out_rearm) {
       step_out_ = StepOut{lateral >= 0 ? Foot::Left : Foot::Right, params_.step_out_shift};
-      stepping_out_ = stepped_out_ = true;
+      stepping_out_ = rearm_pending_ = true;
       ++state_.step_outs;
     }
     return std::nullopt;

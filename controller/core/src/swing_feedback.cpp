@@ -36,12 +36,11 @@ Eigen::Isometry3d SwingFootFeedback::sole_tilt(Foot stance, const Eigen::Isometr
                              Eigen::AngleAxisd(tilt.roll, Eigen::Vector3d::UnitX())).toRotationMatrix();
   const Eigen::Matrix3d r = stance_planned.linear().transpose() * e * stance_planned.linear();
   // It turns about the edge it tips over: the toe when nose down, the side the trunk goes down to.
-  const Eigen::Vector3d down = r.transpose().col(2);  // world up in the tilted sole: its x, y point uphill
-  const double outward = side_sign(stance);           // +y is outward for the left sole
+  const Eigen::Vector3d up = r.transpose().col(2);  // world up in the tilted sole: its x, y point uphill
+  const double outward = side_sign(stance);         // +y is outward for the left sole
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  c.x() = down.x() < 0 ? params_.sole_front : -params_.sole_back;
-  const double lateral_edge_out = params_.sole_outer, lateral_edge_in = params_.sole_inner;
-  c.y() = down.y() * outward < 0 ? outward * lateral_edge_out : -outward * lateral_edge_in;
+  c.x() = up.x() < 0 ? params_.sole_front : -params_.sole_back;
+  c.y() = up.y() * outward < 0 ? outward * params_.sole_outer : -outward * params_.sole_inner;
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   t.linear() = r;
   t.translation() = c - r * c;

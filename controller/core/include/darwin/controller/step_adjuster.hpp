@@ -105,7 +105,7 @@ class StepAdjuster {
   std::optional<StepOut> step_out_;  // asked for, not yet taken
   bool stepping_out_ = false;        // the target is a standing recovery's step
   double recovery_ended_ = -1e9;     // when the last standing recovery's steps were over
-  bool stepped_out_ = false;         // a step out was asked for and its end not yet noted
+  bool rearm_pending_ = false;         // a step out was asked for and its end not yet noted
   double last_active_ = -1e9;        // the last update() with the error past the trigger
 };
 
