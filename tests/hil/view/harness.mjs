@@ -68,15 +68,27 @@ export async function startView(o, args, name = 'darwin-view') {
   return v;
 }
 
+// Chromium's command line. Root in a container: no sandbox. No GPU here, so WebGL is drawn by SwiftShader
+// (on the CPU), which Chromium allows only with --enable-unsafe-swiftshader. DARWIN_VIEW_CHROMIUM picks how
+// the rest of the page is drawn:
+//   software (default): as Chromium does by itself on a machine without a GPU: the page composited and
+//     its canvases (the charts) drawn by the CPU (Skia), only WebGL by SwiftShader;
+//   swiftshader-gpu: --use-angle=swiftshader makes SwiftShader Chromium's "GPU" for everything, the page's
+//     compositing and 2D canvases too (what these tests used before; slower on 2 cores: README).
+export function chromiumFlags(mode = process.env.DARWIN_VIEW_CHROMIUM ?? 'software') {
+  const common = ['--no-sandbox', '--enable-unsafe-swiftshader', '--disable-dev-shm-usage', '--window-size=1280,800'];
+  if (mode === 'swiftshader-gpu') return [...common, '--use-angle=swiftshader', '--disable-gpu-sandbox'];
+  if (mode === 'software') return common;
+  throw new Error(`DARWIN_VIEW_CHROMIUM=${mode}: software or swiftshader-gpu`);
+}
+
 export async function browser(o) {
   const require = createRequire(path.join(o.modules, '..', 'package.json'));
   const puppeteer = require('puppeteer-core');
   const b = await puppeteer.launch({
     executablePath: o.chromium,
     headless: true,
-    // root in a container: no sandbox; WebGL through SwiftShader (no GPU here)
-    args: ['--no-sandbox', '--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--disable-gpu-sandbox',
-      '--disable-dev-shm-usage', '--window-size=1280,800'],
+    args: chromiumFlags(),
     protocolTimeout: 60000,
   });
   const proc = b.process();
@@ -99,9 +111,18 @@ export async function openPage(b, url, { width = 1280, height = 800 } = {}) {
   page.on('console', (m) => { if (m.type() === 'error') page.errors.push(`console: ${m.text()}`); });
   await page.setViewport({ width, height });
   await page.goto(url);
-  await page.waitForFunction(() => window.darwinView && window.darwinView.ready, { timeout: 30000, polling: 50 });
+  await page.waitForFunction(() => window.darwinView && window.darwinView.ready && window.darwinView.openMs() !== null,
+    { timeout: 30000, polling: 50 });
   return page;
 }
+
+// Median and spread of a list of numbers, for the printed measurements.
+export const quantile = (xs, q) => {
+  const s = [...xs].sort((a, b) => a - b);
+  return s[Math.min(s.length - 1, Math.floor(q * s.length))];
+};
+export const spread = (xs, digits = 0) =>
+  xs.length ? `${quantile(xs, 0.5).toFixed(digits)} [${Math.min(...xs).toFixed(digits)}–${Math.max(...xs).toFixed(digits)}]` : '-';
 
 // darwin-sim (ODE, lockstep or realtime) on a pty in `dir` and darwin-walk driving it; both logs in dir.
 // anyExit: whatever darwin-walk's exit (a fall, a lost bus: realtime on a loaded machine), the logs it

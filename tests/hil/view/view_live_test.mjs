@@ -7,9 +7,9 @@
 // starts over, ends with the new rows, and the darwin-walk offset it estimated is the lockstep one.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { watch, openSync, readSync, fstatSync, closeSync, rmSync, mkdirSync, existsSync, copyFileSync } from 'node:fs';
+import { watch, openSync, readSync, fstatSync, statSync, closeSync, rmSync, mkdirSync, existsSync, copyFileSync } from 'node:fs';
 import path from 'node:path';
-import { options, startView, browser, openPage, recordWalk, readCsv, servoMap, recorded, commandShift, sleep } from './harness.mjs';
+import { options, startView, browser, openPage, recordWalk, readCsv, servoMap, recorded, commandShift, sleep, quantile, spread } from './harness.mjs';
 
 const o = options();
 const dir = path.join(o.out, 'live');
@@ -39,6 +39,13 @@ function watchRows(file) {
       fd = openSync(file, 'r');
     }
     const size = fstatSync(fd).size;
+    if (size < offset || (existsSync(file) && statSync(file).ino !== fstatSync(fd).ino)) {  // a new run: start over
+      closeSync(fd);
+      fd = openSync(file, 'r');
+      offset = 0; rest = ''; header = true;
+      landed.clear();
+      return read();
+    }
     if (size <= offset) return;
     const buf = Buffer.alloc(size - offset);
     readSync(fd, buf, 0, buf.length, offset);
@@ -56,10 +63,6 @@ function watchRows(file) {
   return { landed, stop: () => { w.close(); clearInterval(timer); read(); if (fd >= 0) closeSync(fd); } };
 }
 
-const quantile = (xs, q) => {
-  const s = [...xs].sort((a, b) => a - b);
-  return s[Math.min(s.length - 1, Math.floor(q * s.length))];
-};
 
 test('before the run: darwin-view waits for the files, the page says so', async () => {
   assert.match(view.err, /following .*live\/truth\.csv \(ground-truth log\): waiting for it to appear/);
@@ -69,7 +72,12 @@ test('before the run: darwin-view waits for the files, the page says so', async 
   assert.deepEqual(page.errors, []);
 });
 
-test('during a realtime run the page follows the simulator (delay file -> screen printed)', async () => {
+// Realtime runs, one after the other on the same files (DARWIN_VIEW_LIVE_RUNS, default 2): each one's delay
+// printed, then the median and spread over the runs (a shared machine: one run says little).
+const liveRuns = Number(process.env.DARWIN_VIEW_LIVE_RUNS ?? 2);
+const perRun = [];
+for (let k = 0; k < liveRuns; ++k) test(`realtime run ${k + 1} of ${liveRuns}: the page follows the simulator (delay file -> screen printed)`, async () => {
+  const before = await page.evaluate(() => window.darwinView.liveStats().length);
   const watcher = watchRows(truthPath);
   const run = await recordWalk(o, dir, { clock: 'realtime', walk: '0.1,0,0@2', anyExit: true });
   await sleep(500);
@@ -77,30 +85,44 @@ test('during a realtime run the page follows the simulator (delay file -> screen
   const truth = readCsv(run.truth), walk = readCsv(run.walk);
   copyFileSync(run.truth, path.join(o.out, 'live-realtime-truth.csv'));  // kept (the next test writes over them)
   copyFileSync(run.walk, path.join(o.out, 'live-realtime-walk.csv'));
-  const r = await page.evaluate(() => {
+  const r = await page.evaluate((from) => {
     const v = window.darwinView;
-    return { stats: v.liveStats(), renderMs: v.state.renderMs, rows: v.state.truth.rows, walkRows: v.state.walk.rows, time: v.time,
-      tTruth: v.state.walk.col('t_truth'), offset: v.state.walkOffset, source: v.state.walkOffsetSource, messages: v.messages() };
-  });
+    return { stats: v.liveStats().slice(from), renderMs: v.state.renderMs, renderer: v.renderer(), rows: v.state.truth.rows, walkRows: v.state.walk.rows, time: v.time,
+      tTruth: Array.from(v.state.walk.col('t_truth')), offset: v.state.walkOffset, source: v.state.walkOffsetSource, messages: v.messages() };
+  }, before);
   assert.deepEqual(r.messages, []);
   assert.equal(r.rows, truth.rows, 'every ground-truth row reached the page');
   assert.equal(r.walkRows, walk.rows, 'every darwin-walk row reached the page');
   assert.equal(r.time, truth.cols.t.at(-1), 'the page shows the newest row');
 
-  const delays = [], parts = { server: [], socket: [], frame: [] };
+  // Per row message: when its newest row landed in the file (this test, inotify), was read by darwin-view,
+  // reached the page, the frame showing it was sent to the GPU (render() returned) and was drawn (the
+  // fence after that frame signalled: what is on the screen, less the browser's compositing).
+  const delays = [], sent = [], parts = { server: [], socket: [], frame: [], gpu: [] };
   for (const s of r.stats) {
     const landed = watcher.landed.get(s.t);
-    if (landed === undefined) continue;
-    delays.push(s.shown - landed);
+    if (landed === undefined || s.shown === null) continue;
+    const drawn = s.drawn ?? s.shown;
+    delays.push(drawn - landed);
+    sent.push(s.shown - landed);
     parts.server.push(s.read - landed);
     parts.socket.push(s.received - s.read);
     parts.frame.push(s.shown - s.received);
+    parts.gpu.push(drawn - s.shown);
   }
   const fmt = (xs) => `median ${quantile(xs, 0.5).toFixed(0)}, p95 ${quantile(xs, 0.95).toFixed(0)}, max ${Math.max(...xs).toFixed(0)} ms`;
   console.log(`live delay, row in the file -> drawn on the page, over ${delays.length} row messages (${truth.rows} rows, ` +
-    `${(truth.cols.t.at(-1) - truth.cols.t[0]).toFixed(1)} s): ${fmt(delays)}; of it: file -> darwin-view read ${fmt(parts.server)}, ` +
-    `read -> page received ${fmt(parts.socket)}, received -> drawn ${fmt(parts.frame)}`);
-  console.log(`one render of the 3D view: ${fmt(r.renderMs)} (software WebGL here: no GPU)`);
+    `${(truth.cols.t.at(-1) - truth.cols.t[0]).toFixed(1)} s): ${fmt(delays)} (to the frame sent: ${fmt(sent)}); of it: ` +
+    `file -> darwin-view read ${fmt(parts.server)}, read -> page received ${fmt(parts.socket)}, received -> frame sent ${fmt(parts.frame)}, ` +
+    `sent -> drawn ${fmt(parts.gpu)}`);
+  console.log(`one render() call of the 3D view: ${fmt(r.renderMs)} (commands only; drawn by software WebGL here: ${r.renderer})`);
+  perRun.push({ p50: quantile(delays, 0.5), p95: quantile(delays, 0.95), sent50: quantile(sent, 0.5), sent95: quantile(sent, 0.95),
+    frame50: quantile(parts.gpu, 0.5) });
+  if (perRun.length === liveRuns && liveRuns > 1) {
+    const f = (key) => spread(perRun.map((x) => x[key]));
+    console.log(`live delay over ${liveRuns} realtime runs, median [min–max] of the runs' figures: drawn median ${f('p50')}, p95 ${f('p95')} ms; ` +
+      `frame sent median ${f('sent50')}, p95 ${f('sent95')} ms; sent -> drawn median ${f('frame50')} ms`);
+  }
   assert.ok(delays.length > 50, `only ${delays.length} row messages could be timed`);
   assert.ok(quantile(delays, 0.5) < 1000, `median delay ${quantile(delays, 0.5)} ms`);
 
@@ -129,7 +151,7 @@ test('a new run on the same files: the page starts over; the lockstep offset is 
   const r = await page.evaluate(() => {
     const v = window.darwinView;
     return { rows: v.state.truth.rows, walkRows: v.state.walk.rows, t0: v.state.truth.get('t', 0), offset: v.state.walkOffset,
-      source: v.state.walkOffsetSource, zmp: v.chartData().x.zmp, tTruth: v.state.walk.col('t_truth'), messages: v.messages() };
+      source: v.state.walkOffsetSource, zmp: v.chartData().x.zmp, tTruth: Array.from(v.state.walk.col('t_truth')), messages: v.messages() };
   });
   assert.deepEqual(r.messages, []);
   assert.equal(r.rows, truth.rows);

@@ -7,7 +7,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
-import { options, startView, browser, openPage, readCsv, servoMap, recorded, colourCount, sleep } from './harness.mjs';
+import { options, startView, browser, openPage, readCsv, servoMap, recorded, colourCount, sleep, spread } from './harness.mjs';
 
 const o = options();
 const rec = recorded(o);
@@ -20,8 +20,9 @@ before(async () => {
   chrome = await browser(o);
   page = await openPage(chrome, view.url);
   const m = await page.evaluate(() => window.darwinView.openMarks());
-  console.log(`open-time ${truth.cols.t.at(-1).toFixed(1)} s log: navigation to first frame with the data ${m.ready.toFixed(0)} ms ` +
-    `(hello ${m.hello.toFixed(0)}, all rows in ${m.snapshot.toFixed(0)}; a first browser start, shaders not cached)`);
+  console.log(`open-time ${truth.cols.t.at(-1).toFixed(1)} s log: navigation to first frame drawn with the data ${m.drawn.toFixed(0)} ms ` +
+    `(hello ${m.hello.toFixed(0)}, all rows in ${m.snapshot.toFixed(0)}; a first browser start, shaders not cached; ` +
+    `renderer ${await page.evaluate(() => window.darwinView.renderer())})`);
 });
 after(async () => {
   await chrome?.close();
@@ -150,25 +151,44 @@ test('a 60 s log opens (time printed; the README keeps the figures)', async () =
   writeFileSync(truth60, `${T.join('\n')}\n`);
   writeFileSync(walk60, `${W.join('\n')}\n`);
   const v = await startView(o, [truth60, walk60], 'darwin-view 60 s');
+  // Opened OPENS times (a new page each, same browser: the first page above started it), so the figures
+  // are a median and a spread measured in one run on a shared machine.
+  const opens = Number(process.env.DARWIN_VIEW_OPENS ?? 5);
+  const runs = [];
   try {
-    const start = Date.now();
-    const p = await openPage(chrome, v.url);
-    const wall = Date.now() - start;
-    const r = await p.evaluate(() => ({ open: window.darwinView.openMs(), marks: window.darwinView.openMarks(),
-      rows: window.darwinView.chartData().x.t.length }));
-    const read = v.err.match(/truth-60s.csv: (\d+) rows, t [\d.]+ \.\. ([\d.]+) s \(read in (\d+) ms\)/);
-    const m = r.marks;
-    console.log(`open-time 60 s log: ${read[1]} + ${W.length - 1} rows, server read ${read[3]} ms; page: navigation to ` +
-      `first frame with the data ${r.open.toFixed(0)} ms (app.js running ${m.script.toFixed(0)}, WebGL up ${m.scene.toFixed(0)}, ` +
-      `charts ${m.charts.toFixed(0)}, first (empty) frame ${m.firstFrame.toFixed(0)}, ` +
-      `hello ${m.hello.toFixed(0)}, first rows ${m.rows.toFixed(0)}, all rows in ${m.snapshot.toFixed(0)}, robot ${m.robot.toFixed(0)}, ready ${m.ready.toFixed(0)}); ` +
-      `goto to ready ${wall} ms`);
-    assert.equal(r.rows, Number(read[1]));
-    assert.ok(Number(read[2]) >= 59.9);
-    assert.ok(r.open < 30000, `a 60 s log took ${r.open} ms to open`);
-    await p.screenshot({ path: path.join(o.out, 'replay-60s.png') });
-    await p.close();
+    for (let k = 0; k < opens; ++k) {
+      const start = Date.now();
+      const p = await openPage(chrome, v.url);
+      const wall = Date.now() - start;
+      const r = await p.evaluate(() => ({ open: window.darwinView.openMs(), marks: window.darwinView.openMarks(),
+        rows: window.darwinView.chartData().x.t.length, bytes: window.darwinView.state.rowBytes,
+        resources: performance.getEntriesByType('resource').map((e) => ({ name: e.name.split('/').pop(), end: e.responseEnd })) }));
+      assert.equal(r.rows, truth60Rows(v));
+      assert.ok(r.open < 30000, `a 60 s log took ${r.open} ms to open`);
+      assert.deepEqual(p.errors, []);
+      runs.push({ ...r.marks, open: r.open, wall, bytes: r.bytes, appjs: r.resources.find((e) => e.name === 'app.js')?.end });
+      if (k === opens - 1) await p.screenshot({ path: path.join(o.out, 'replay-60s.png') });
+      await p.close();
+    }
   } finally {
     await v.stop();
   }
+  const read = v.err.match(/truth-60s.csv: (\d+) rows, t [\d.]+ \.\. ([\d.]+) s \(read in (\d+) ms\)/);
+  const wread = v.err.match(/walk-60s.csv: (\d+) rows, t_run [\d.]+ \.\. ([\d.]+) s \(read in (\d+) ms\)/);
+  assert.ok(Number(read[2]) >= 59.9);
+  const col = (f) => runs.map(f).filter((x) => Number.isFinite(x));
+  console.log(`open-time 60 s log (${read[1]} + ${wread[1]} rows; darwin-view read them in ${read[3]} + ${wread[3]} ms before serving), ` +
+    `median [min–max] of ${opens} opens, ms from navigation: first frame drawn with the data ${spread(col((m) => m.open))}; ` +
+    `goto to drawn ${spread(col((m) => m.wall))}`);
+  console.log(`  parts: app.js loaded ${spread(col((m) => m.appjs))}, running ${spread(col((m) => m.script))}, WebGL up ${spread(col((m) => m.scene))}, ` +
+    `charts ${spread(col((m) => m.charts))}, hello ${spread(col((m) => m.hello))}, first rows ${spread(col((m) => m.rows))}, ` +
+    `all rows in ${spread(col((m) => m.snapshot))} (${(runs[0].bytes / 1048576).toFixed(1)} MiB of rows), robot ${spread(col((m) => m.robot))}, ` +
+    `warm-up frame sent ${spread(col((m) => m.warm))}, ready ${spread(col((m) => m.ready))}, ` +
+    `render() returned ${spread(col((m) => m.firstFrame))}, drawn ${spread(col((m) => m.drawn))}`);
+  console.log(`  steps of the first frame: charts built ${spread(col((m) => m.chartsMs), 1)} ms, footsteps ${spread(col((m) => m.stepsMs), 1)} ms, ` +
+    `render() ${spread(col((m) => m.firstFrame - m.ready), 1)} ms, render() to drawn ${spread(col((m) => m.drawn - m.firstFrame), 1)} ms`);
 });
+
+function truth60Rows(v) {
+  return Number(v.err.match(/truth-60s.csv: (\d+) rows/)[1]);
+}

@@ -15,6 +15,9 @@ export class Charts {
     this.onPick = onPick;
     this.events = [];
     this.time = 0;
+    this.zoomed = false;  // the user dragged a range: kept when data arrive, until a double click
+    this.x = [];
+    this.byAxis = { x: { zmp: [], cop: [], com: [] }, y: { zmp: [], cop: [], com: [] } };
     this.plots = elements.map((el, i) => this.make(el, i === 0 ? 'x' : 'y'));
     this.resize();
     new ResizeObserver(() => this.resize()).observe(elements[0].parentElement);
@@ -34,6 +37,7 @@ export class Charts {
         draw: [(u) => self.drawEvents(u)],
         setSelect: [(u) => {
           if (u.select.width > 0) {
+            self.zoomed = true;
             u.setScale('x', { min: u.posToVal(u.select.left, 'x'), max: u.posToVal(u.select.left + u.select.width, 'x') });
             u.setSelect({ width: 0, height: 0 }, false);
           }
@@ -63,17 +67,31 @@ export class Charts {
   }
 
   resetZoom() {
+    this.zoomed = false;
     for (const u of this.plots) {
       const x = u.data[0];
       if (x.length) u.setScale('x', { min: x[0], max: x[x.length - 1] });
     }
   }
 
-  // x: ground-truth t; per axis the three series, with null where there is no value.
+  // x: ground-truth t; per axis the three series (plain arrays, null where there is no value). The charts
+  // keep these arrays: append() and refresh() then change them in place (live: no copy of the history).
   setData(x, byAxis, keepZoom) {
+    this.x = x;
+    this.byAxis = byAxis;
     for (const u of this.plots) {
       const s = byAxis[u.axis];
-      u.setData([x, s.zmp, s.cop, s.com], !keepZoom);
+      u.setData([x, s.zmp, s.cop, s.com], !keepZoom || !this.zoomed);
+    }
+    this.setTime(this.time);
+  }
+
+  // After rows were pushed onto (or values changed in) the arrays given to setData: redraw, the x range
+  // following the data unless the user zoomed in.
+  refresh() {
+    for (const u of this.plots) {
+      const s = this.byAxis[u.axis];
+      u.setData([this.x, s.zmp, s.cop, s.com], !this.zoomed);
     }
     this.setTime(this.time);
   }

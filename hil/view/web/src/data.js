@@ -8,28 +8,48 @@ export class Log {
   constructor(columns) {
     this.columns = columns;
     this.index = Object.fromEntries(columns.map((c, i) => [c, i]));
-    this.data = columns.map(() => []);
-    this.rows = 0;
     this.events = [];
+    this.clear();
   }
   has(name) { return name in this.index; }
-  col(name) { return this.data[this.index[name]]; }
+  // A column as a Float64Array view of its `rows` values (valid until the next append or clear).
+  col(name) {
+    const c = this.index[name];
+    let v = this.views[c];
+    if (!v || v.length !== this.rows || v.buffer !== this.data[c].buffer) v = this.views[c] = this.data[c].subarray(0, this.rows);
+    return v;
+  }
   get(name, row) { return this.data[this.index[name]][row]; }
   clear() {
-    this.data = this.columns.map(() => []);
+    this.capacity = 1024;
+    this.data = this.columns.map(() => new Float64Array(this.capacity));
+    this.views = this.columns.map(() => null);
     this.rows = 0;
     this.events = [];
   }
   // A binary row message: u32 kind, u32 columns, u32 rows, u32 first row, f64 read time, then f64 rows.
+  // Columns are typed arrays grown by doubling: one strided copy per column, nothing allocated per value.
   append(buffer) {
     const head = new Uint32Array(buffer, 0, 4);
     const cols = head[1], rows = head[2], first = head[3];
     if (cols !== this.columns.length) throw new Error(`row message has ${cols} columns, expected ${this.columns.length}`);
     if (first !== this.rows) throw new Error(`rows out of order: got row ${first}, have ${this.rows}`);
+    const need = this.rows + rows;
+    if (need > this.capacity) {
+      let cap = this.capacity;
+      while (cap < need) cap *= 2;
+      this.data = this.data.map((d) => {
+        const g = new Float64Array(cap);
+        g.set(d.subarray(0, this.rows));
+        return g;
+      });
+      this.capacity = cap;
+    }
     const v = new Float64Array(buffer, ROW_HEADER_BYTES, rows * cols);
+    const at = this.rows;
     for (let c = 0; c < cols; ++c) {
       const out = this.data[c];
-      for (let r = 0; r < rows; ++r) out.push(v[r * cols + c]);
+      for (let r = 0, i = c; r < rows; ++r, i += cols) out[at + r] = v[i];
     }
     this.rows += rows;
     return rows;
@@ -51,12 +71,17 @@ export function rowAt(times, t) {
 }
 
 // For each ground-truth row, the darwin-walk row whose ground-truth time (t_truth) is nearest to it (within
-// half a period), or -1. Both are sorted in time, so one merge pass.
-export function alignWalk(truthT, walkT) {
-  const out = new Array(truthT.length);
-  let j = 0;
+// half a period), or -1. Both are sorted in time, so one merge pass; into `out` (an Int32Array, grown when
+// too short), from truth row `from` on (live: only the rows whose pairing can still change are redone).
+export function alignWalk(truthT, walkT, out = null, from = 0) {
+  if (!out || out.length < truthT.length) {
+    const grown = new Int32Array(Math.max(1024, truthT.length * 2));
+    if (out) grown.set(out.subarray(0, from));
+    out = grown;
+  }
   const n = walkT.length;
-  for (let i = 0; i < truthT.length; ++i) {
+  let j = from > 0 && n > 0 ? Math.max(0, Math.min(n - 1, rowAt(walkT, truthT[from] ?? 0) - 1)) : 0;
+  for (let i = from; i < truthT.length; ++i) {
     const t = truthT[i];
     while (j + 1 < n && Math.abs(walkT[j + 1] - t) <= Math.abs(walkT[j] - t)) ++j;
     out[i] = n > 0 && Math.abs(walkT[j] - t) < 0.005 + 1e-9 ? j : -1;

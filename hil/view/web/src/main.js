@@ -15,7 +15,12 @@ const state = {
   walk: null,
   walkOffset: 0.01,
   walkOffsetSource: 'default',
-  walkRows: [],          // per ground-truth row: the darwin-walk row that goes with it, or -1
+  walkRows: null,        // per ground-truth row: the darwin-walk row that goes with it, or -1 (Int32Array)
+  walkRowsN: 0,          // ground-truth rows paired so far
+  alignFrom: 0,          // the first ground-truth row whose pairing may change as darwin-walk rows arrive
+  zmpFrom: 0,            // the first chart row whose ZMP reference must be redone
+  full: true,            // charts and pairing to be rebuilt whole (first snapshot, reset, rows retimed)
+  chartRows: 0,          // ground-truth rows in the charts' arrays
   time: 0,
   playing: false,
   speed: 1,
@@ -39,6 +44,9 @@ const state = {
 connect();
 const scene = new Scene($('scene'));
 state.marks.scene = performance.now();
+// The shaders compiled now and drawn with once when the robot is in, while the rows arrive (Scene.prepare).
+scene.prepare();
+
 const charts = new Charts([$('chart-x'), $('chart-y')], (t) => {
   state.playing = false;
   setTime(t);
@@ -73,16 +81,32 @@ function statusLine() {
 
 // ---- the connection ---------------------------------------------------------------------------------
 
-let socket = null;
+// The WebSocket lives in a worker: a large row message is put together there, on another thread, while this
+// one starts WebGL; each message is then handed over whole (an ArrayBuffer moved, not copied).
+let socket, socketCode;  // no initialiser: connect() runs above this line
 function connect() {
   const url = `${location.protocol === 'https:' ? 'wss' : 'ws'}://${location.host}/ws`;
-  socket = new WebSocket(url);
-  socket.binaryType = 'arraybuffer';
-  socket.onmessage = (e) => (typeof e.data === 'string' ? onText(JSON.parse(e.data)) : onRows(e.data));
-  socket.onclose = () => {
-    if (state.hello) showMessage('warning', 'darwin-view: the connection to darwin-view closed (stopped?); retrying every second');
-    setTimeout(connect, 1000);
+  socket?.terminate();
+  const code = `
+    onmessage = (e) => {
+      const ws = new WebSocket(e.data);
+      ws.binaryType = 'arraybuffer';
+      ws.onmessage = (m) => (typeof m.data === 'string' ? postMessage(m.data) : postMessage(m.data, [m.data]));
+      ws.onclose = () => postMessage(null);
+    };`;
+  socketCode ??= URL.createObjectURL(new Blob([code], { type: 'text/javascript' }));
+  socket = new Worker(socketCode);
+  socket.onmessage = (e) => {
+    if (e.data === null) {
+      if (state.hello) showMessage('warning', 'darwin-view: the connection to darwin-view closed (stopped?); retrying every second');
+      setTimeout(connect, 1000);
+    } else if (typeof e.data === 'string') {
+      onText(JSON.parse(e.data));
+    } else {
+      onRows(e.data);
+    }
   };
+  socket.postMessage(url);
 }
 
 function onText(m) {
@@ -102,11 +126,15 @@ function onText(m) {
         $('messages').textContent = '';
       }
       $('follow-live-label').hidden = m.mode !== 'live';
+      state.walkRowsN = state.alignFrom = state.zmpFrom = 0;  // everything comes again: rebuilt whole
+      state.full = true;
       if (!state.robotLoaded && !state.robotLoading) {
         state.robotLoading = true;
         scene.loadRobot(m.urdf, m.servos).then(() => {
-          state.robotLoaded = true;
           state.marks.robot = performance.now();
+          scene.warmUp();
+          state.marks.warm = performance.now();
+          state.robotLoaded = true;
           state.dirty.pose = true;
         }).catch((err) => showMessage('error', `darwin-view: error: cannot draw the robot: ${err.message}`));
       }
@@ -127,7 +155,7 @@ function onText(m) {
       if (log) log.clear();
       if (m.log === 'truth') state.time = 0;
       updateMarks();
-      markDirty();
+      markDirty(true);
       break;
     }
     case 'walk_time': {  // darwin-view timed darwin-walk's rows anew (live): from row `from` on, t_run + offset
@@ -135,7 +163,7 @@ function onText(m) {
       if (!w) break;
       const tt = w.col('t_truth'), tr = w.col('t_run');
       for (let j = m.from; j < w.rows; ++j) tt[j] = tr[j] + m.offset;
-      markDirty();
+      markDirty(true);
       break;
     }
     case 'offset':  // rows already here keep the time they were given (unless walk_time); the status line
@@ -150,7 +178,7 @@ function onText(m) {
       state.marks.snapshot = performance.now();
       break;
   }
-  statusLine();
+  state.dirty.status = true;
 }
 
 function onRows(buffer) {
@@ -159,17 +187,19 @@ function onRows(buffer) {
   if (!log) return;
   const received = Date.now();
   state.marks.rows ??= performance.now();
+  state.rowBytes = (state.rowBytes ?? 0) + buffer.byteLength;
   const rows = log.append(buffer);
   if (kind === 1 && state.mode === 'live' && state.snapshotIn) {
     const read = new Float64Array(buffer, 16, 1)[0];
-    state.pendingShown.push({ t: log.get('t', log.rows - 1), rows, read, received });
+    state.pendingShown.push({ t: log.get('t', log.rows - 1), rows, read, received, shown: null, drawn: null });
   }
   if (rows) markDirty();
-  statusLine();
+  state.dirty.status = true;  // written at the next frame, not per message
 }
 
-function markDirty() {
+function markDirty(full = false) {
   state.dirty.charts = state.dirty.steps = state.dirty.pose = state.dirty.align = true;
+  if (full) state.full = true;
 }
 
 // ---- time ---------------------------------------------------------------------------------------------
@@ -233,20 +263,46 @@ function walkRunTimes() {
   return Number.isFinite(w.get('t_run', 0)) ? w.col('t_run') : w.col('t');
 }
 
+// The charts' arrays: built whole (replay, a reset, darwin-walk rows retimed), else extended by the rows
+// that arrived and, for the ZMP reference, redone from the first row whose pairing could have changed.
+const nn = (v) => (Number.isFinite(v) ? v : null);
 function rebuildCharts(keepZoom) {
   const truth = state.truth;
   if (!truth) return;
-  const x = truth.col('t');
-  const nn = (v) => (Number.isFinite(v) ? v : null);
   const byAxis = {};
+  for (const axis of ['x', 'y']) byAxis[axis] = { zmp: [], cop: [], com: [] };
+  charts.setData([], byAxis, keepZoom);
+  state.chartRows = 0;
+  extendCharts(0);
+}
+
+function extendCharts(zmpFrom) {
+  const truth = state.truth, n = truth.rows, have = state.chartRows;
+  const x = charts.x;
+  const t = truth.col('t');
+  for (let i = have; i < n; ++i) x.push(t[i]);
+  const zref = {};
   for (const axis of ['x', 'y']) {
-    const cop = truth.has(`cop_${axis}`) ? truth.col(`cop_${axis}`).map(nn) : x.map(() => null);
-    const com = truth.has(`com_${axis}`) ? truth.col(`com_${axis}`).map(nn) : x.map(() => null);
-    const zref = state.walk ? state.walk.col(`zmp_ref_${axis}`) : null;
-    const zmp = state.walkRows.map((j) => (j >= 0 && zref ? nn(zref[j]) : null));
-    byAxis[axis] = { zmp, cop, com };
+    const s = charts.byAxis[axis];
+    for (const [key, name] of [['cop', `cop_${axis}`], ['com', `com_${axis}`]]) {
+      const out = s[key];
+      if (!truth.has(name)) {
+        for (let i = have; i < n; ++i) out.push(null);
+        continue;
+      }
+      const col = truth.col(name);
+      for (let i = have; i < n; ++i) out.push(nn(col[i]));
+    }
+    zref[axis] = state.walk && state.walk.rows ? state.walk.col(`zmp_ref_${axis}`) : null;
+    const zmp = s.zmp, rows = state.walkRows, z = zref[axis];
+    zmp.length = n;
+    for (let i = Math.min(zmpFrom, have); i < n; ++i) {
+      const j = rows && i < state.walkRowsN ? rows[i] : -1;
+      zmp[i] = j >= 0 && z ? nn(z[j]) : null;
+    }
   }
-  charts.setData(x.slice(), byAxis, keepZoom);
+  state.chartRows = n;
+  charts.refresh();
 }
 
 function rebuildSteps() {
@@ -280,19 +336,33 @@ function step(now) {
       state.dirty.pose = true;
     }
     const live = state.mode === 'live';
+    const full = state.full;
     if (state.dirty.align && state.snapshotIn) {
-      state.walkRows = alignWalk(truth.col('t'), walkTimes());
+      const t = truth.col('t'), wt = walkTimes();
+      const from = full ? 0 : Math.min(state.alignFrom, state.walkRowsN);
+      state.walkRows = alignWalk(t, wt, state.walkRows, from);
+      state.walkRowsN = truth.rows;
+      state.zmpFrom = Math.min(state.zmpFrom, from);
+      // darwin-walk rows come in time order: pairings well before its newest row are final.
+      state.alignFrom = !state.walk ? truth.rows : wt.length ? Math.max(0, rowAt(t, wt[wt.length - 1] - 0.02)) : 0;
       state.dirty.align = false;
     }
-    if (state.dirty.charts && state.snapshotIn && (!live || now - state.lastChartUpdate > 200 || !state.ready)) {
-      rebuildCharts(live && state.ready);
+    if (state.dirty.charts && state.snapshotIn && (!live || now - state.lastChartUpdate > 100 || !state.ready)) {
+      const c0 = performance.now();
+      if (full) rebuildCharts(live && state.ready);
+      else extendCharts(state.zmpFrom);
+      state.marks.chartsMs ??= performance.now() - c0;
+      state.zmpFrom = Infinity;
+      state.full = false;
       state.lastChartUpdate = now;
       state.dirty.charts = false;
       state.dirty.pose = true;
       updateMarks();
     }
     if (state.dirty.steps && state.snapshotIn && (!live || now - (state.lastStepUpdate ?? 0) > 250 || !state.ready)) {
+      const s0 = performance.now();
       rebuildSteps();
+      state.marks.stepsMs ??= performance.now() - s0;
       state.lastStepUpdate = now;
       state.dirty.steps = false;
       state.dirty.pose = true;
@@ -300,7 +370,7 @@ function step(now) {
     if (state.dirty.pose) {
       const row = rowAt(truth.col('t'), state.time);
       state.row = row;
-      const walkRow = row >= 0 && row < state.walkRows.length ? state.walkRows[row] : -1;
+      const walkRow = row >= 0 && row < state.walkRowsN ? state.walkRows[row] : -1;
       scene.update(truth, row, state.walk, walkRow);
       $('fallen').hidden = !(truth.has('fallen') && truth.get('fallen', row) === 1);
       charts.setTime(state.time);
@@ -318,21 +388,42 @@ function step(now) {
     state.readyAt = performance.now();
   }
   updateTimeline();
-  // Only when something moved: with software WebGL (no GPU) a frame costs tens of ms of CPU, which a
-  // simulator on the same machine needs.
-  if (scene.needsRender) {
+  if (state.dirty.status) {
+    statusLine();
+    state.dirty.status = false;
+  }
+  // Only when something moved, and not before everything is in (the first frame is the complete one): with
+  // software WebGL (no GPU) a frame costs tens of ms of CPU, which a simulator on the same machine needs.
+  // One frame at a time: the next is rendered once the last one is drawn (its fence), never queued behind it
+  // (without a GPU, frames sent faster than the CPU renderer draws them wait in line, each newer row later).
+  if (scene.needsRender && state.ready && (!state.frameInFlight || state.forceRender)) {
+    state.forceRender = false;
     const r0 = performance.now();
     scene.render();
-    state.renderMs.push(performance.now() - r0);
+    const r1 = performance.now();
+    state.renderMs.push(r1 - r0);
     if (state.renderMs.length > 200) state.renderMs.shift();
-    state.marks.firstFrame ??= performance.now();
     scene.needsRender = false;
-  }
-  if (state.pendingShown.length) {
-    const shown = Date.now();
-    for (const s of state.pendingShown) state.liveStats.push({ ...s, shown });
-    if (state.liveStats.length > 20000) state.liveStats.splice(0, state.liveStats.length - 20000);
+    const first = state.marks.firstFrame === undefined;
+    if (first) state.marks.firstFrame = r1;
+    // The live rows this frame shows: sent (render() returned) now, drawn when the fence says so.
+    const shown = state.pendingShown;
     state.pendingShown = [];
+    const sent = Date.now();
+    for (const s of shown) s.shown = sent;
+    // (at most 200 ms: Chromium with SwiftShader as its GPU reports fences very late, README "Measured")
+    const frame = state.frameInFlight = {};
+    setTimeout(() => { if (state.frameInFlight === frame) state.frameInFlight = false; }, 200);
+    scene.whenDrawn().then((at) => {
+      if (state.frameInFlight === frame) state.frameInFlight = false;
+      if (first) state.marks.drawn = at;
+      const drawn = Date.now() - (performance.now() - at);
+      for (const s of shown) s.drawn = drawn;
+    });
+    if (shown.length) {
+      state.liveStats.push(...shown);
+      if (state.liveStats.length > 20000) state.liveStats.splice(0, state.liveStats.length - 20000);
+    }
   }
 }
 
@@ -383,6 +474,7 @@ window.darwinView = {
     state.followLive = false;
     $('follow-live').checked = false;
     setTime(t);
+    state.forceRender = true;
     step(performance.now());  // draw it now, not at the next animation frame
     return state.time;
   },
@@ -404,13 +496,19 @@ window.darwinView = {
   chartData: () => charts.data(),
   messages: () => state.messages.map((m) => m.text),
   liveStats: () => state.liveStats,
-  openMs: () => state.readyAt,  // ms from the start of navigation to the first frame drawn with everything
-  // ms since the page's navigation began: script (app.js running), scene (WebGL up), charts, firstFrame (the
-  // first render, empty), hello, rows (the first
-  // row message), snapshot (all rows in), robot (URDF loaded), ready (first frame drawn with everything).
+  // ms from the start of navigation to the first frame with everything, drawn (its pixels done: the fence
+  // after it signalled); null until then.
+  openMs: () => state.marks.drawn ?? null,
+  // ms since the page's navigation began: script (app.js running), scene (WebGL up), charts (built, empty),
+  // warm (the warm-up frame sent, Scene.prepare), hello, rows (the first row message), snapshot (all rows in),
+  // robot (URDF loaded), ready (all of it in: the first frame is rendered now), firstFrame (render()
+  // returned), drawn (its pixels done).
   openMarks: () => ({ script: state.openedAt, ...state.marks }),
-  plannedSteps: () => scene.planSteps.map((l) => l.userData.step),
-  actualSteps: () => scene.actualSteps.map((m) => m.userData.step),
+  // The WebGL renderer, and how the 3D view is drawn on it.
+  renderer: () => `${scene.rendererName}${scene.software ? `: software, no multisampling, ${scene.canvas.width}x${scene.canvas.height} px ` +
+    `drawn for ${scene.canvas.clientWidth}x${scene.canvas.clientHeight}` : ''}`,
+  plannedSteps: () => scene.planSteps,
+  actualSteps: () => scene.actualSteps,
 };
 
 requestAnimationFrame(frame);

@@ -21,13 +21,52 @@ export const COLORS = {
 // The point of the trunk where scenario pushes act (assets/scenarios/push-sideways.yaml, the trunk COM).
 const PUSH_POINT = new THREE.Vector3(-0.05, 0, -0.08);
 const PUSH_M_PER_N = 0.012;
+const COM_DASHES = 64;  // up to 1 m
 const TRAIL_S = 1.5;
+
+// Without a GPU (SwiftShader, llvmpipe: WebGL drawn by the CPU) every pixel of a frame costs CPU time the
+// simulator on the same machine needs: no multisampling, and the 3D view drawn at most this many pixels
+// (scaled up to its size on the page). `?quality=full` in the page's URL turns this off.
+export const SOFTWARE_PIXELS = 160000;
+const SOFTWARE_RENDERER = /SwiftShader|llvmpipe|softpipe|software|Basic Render/i;
+
+// Everything but the robot in one shader: three.js compiles one program per material kind and per
+// opaque / transparent and with / without normals, and without a GPU each costs a few hundred ms before the
+// first frame. So lines too are drawn with MeshBasicMaterial, all of them "transparent" (blended: opacity 1
+// looks the same) and their geometries without the normals an unlit material does not use.
+function basic(parameters) {
+  return new THREE.MeshBasicMaterial({ transparent: true, ...parameters });
+}
+function flat(geometry) {
+  geometry.deleteAttribute('normal');
+  return geometry;
+}
+
+function rendererName(gl) {
+  const ext = gl.getExtension('WEBGL_debug_renderer_info');
+  return String(gl.getParameter(ext ? ext.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
+}
 
 export class Scene {
   constructor(canvas) {
+    // The context is made without multisampling first; on a GPU it is made again with it (a new canvas:
+    // one canvas has one context), which costs milliseconds there.
+    const full = new URLSearchParams(location.search).get('quality') === 'full';
+    const attributes = { alpha: false, antialias: false, depth: true, stencil: false, powerPreference: 'high-performance' };
+    let gl = canvas.getContext('webgl2', attributes);
+    this.rendererName = gl ? rendererName(gl) : 'none';
+    this.software = SOFTWARE_RENDERER.test(this.rendererName) && !full;
+    if (gl && !this.software) {
+      const fresh = canvas.cloneNode(false);
+      canvas.replaceWith(fresh);
+      canvas = fresh;
+      gl = canvas.getContext('webgl2', { ...attributes, antialias: true });
+    }
     this.canvas = canvas;
-    this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+    this.renderer = new THREE.WebGLRenderer({ canvas, context: gl ?? undefined });
     this.renderer.setPixelRatio(window.devicePixelRatio || 1);
+    // three's shaders, not ours: without a GPU each check is a round trip that waits for the compiler
+    if (this.software) this.renderer.debug.checkShaderErrors = false;
     this.scene = new THREE.Scene();
     this.scene.background = new THREE.Color(0xeef1f5);
     this.camera = new THREE.PerspectiveCamera(38, 1, 0.01, 50);
@@ -35,56 +74,99 @@ export class Scene {
     this.world.rotation.x = -Math.PI / 2;
     this.scene.add(this.world);
 
-    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x8d8d8d, 2.2));
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x8d8d8d, 2.2));  // (the ground's colour below)
     const sun = new THREE.DirectionalLight(0xffffff, 1.6);
     sun.position.set(1.5, 3, 1);
     this.scene.add(sun);
 
-    const ground = new THREE.Mesh(new THREE.PlaneGeometry(20, 20), new THREE.MeshLambertMaterial({ color: COLORS.ground }));
+    // The ground is flat and the lights are uniform: its lit colour is one colour, the Lambert shading of the
+    // hemisphere and the sun for a normal straight up (three.js: (irradiance / pi) * albedo), drawn unlit.
+    const up = new THREE.Vector3(0, 1, 0), sunDir = sun.position.clone().normalize();
+    const groundColor = new THREE.Color(COLORS.ground).multiplyScalar((2.2 + 1.6 * Math.max(0, up.dot(sunDir))) / Math.PI);
+    const ground = new THREE.Mesh(flat(new THREE.PlaneGeometry(20, 20)), basic({ color: groundColor }));
     ground.position.z = -0.0005;
     this.world.add(ground);
-    const grid = new THREE.GridHelper(20, 200, 0xa8aca0, 0xc4c7bd);
-    grid.rotation.x = Math.PI / 2;
-    this.world.add(grid);
+    // The 10 cm grid (the axes through the origin darker): plain line segments in two colours rather than
+    // GridHelper's per-vertex colours, which would be one more shader to compile (slow without a GPU).
+    const gridLines = (keep) => {
+      const points = [];
+      for (let i = -100; i <= 100; ++i) {
+        if (!keep(i)) continue;
+        const c = i * 0.1;
+        points.push(c, -10, 0, c, 10, 0, -10, c, 0, 10, c, 0);
+      }
+      const g = new THREE.BufferGeometry();
+      g.setAttribute('position', new THREE.Float32BufferAttribute(points, 3));
+      return g;
+    };
+    for (const [keep, color] of [[(i) => i !== 0, 0xc4c7bd], [(i) => i === 0, 0xa8aca0]]) {
+      const grid = new THREE.LineSegments(gridLines(keep), basic({ color }));
+      grid.renderOrder = 1;  // over the ground (both are drawn among the transparent things)
+      this.world.add(grid);
+    }
 
+    // Footsteps: all planned outlines in one vertex buffer, all actual soles in another, each drawn by two
+    // objects (done: solid, to come: faint) over the two parts of it (steps are sorted by their start).
     this.planGroup = new THREE.Group();
     this.stepGroup = new THREE.Group();
     this.world.add(this.planGroup, this.stepGroup);
     this.planMaterials = [
-      new THREE.LineBasicMaterial({ color: COLORS.plan }),
-      new THREE.LineBasicMaterial({ color: COLORS.plan, transparent: true, opacity: 0.25 }),
+      basic({ color: COLORS.plan }),
+      basic({ color: COLORS.plan, transparent: true, opacity: 0.25 }),
     ];
     this.stepMaterials = [
-      new THREE.MeshBasicMaterial({ color: COLORS.steps, transparent: true, opacity: 0.55, depthWrite: false }),
-      new THREE.MeshBasicMaterial({ color: COLORS.steps, transparent: true, opacity: 0.15, depthWrite: false }),
+      basic({ color: COLORS.steps, transparent: true, opacity: 0.55, depthWrite: false }),
+      basic({ color: COLORS.steps, transparent: true, opacity: 0.15, depthWrite: false }),
     ];
+    this.planDrawn = this.planMaterials.map((m) => {
+      const o = new THREE.LineSegments(new THREE.BufferGeometry(), m);
+      o.position.z = 0.0015;
+      o.renderOrder = 3;
+      o.frustumCulled = false;
+      this.planGroup.add(o);
+      return o;
+    });
+    this.stepDrawn = this.stepMaterials.map((m) => {
+      const o = new THREE.Mesh(new THREE.BufferGeometry(), m);
+      o.position.z = 0.001;
+      o.renderOrder = 2;
+      o.frustumCulled = false;
+      this.stepGroup.add(o);
+      return o;
+    });
     this.planSteps = [];
     this.actualSteps = [];
 
     const disc = (r, color, z) => {
-      const m = new THREE.Mesh(new THREE.CircleGeometry(r, 32), new THREE.MeshBasicMaterial({ color, depthTest: false }));
+      const m = new THREE.Mesh(flat(new THREE.CircleGeometry(r, 32)), basic({ color, depthTest: false }));
       m.position.z = z;
       m.renderOrder = 5;
       this.world.add(m);
       return m;
     };
     this.cop = disc(0.008, COLORS.cop, 0.002);
-    this.zmp = new THREE.Mesh(new THREE.RingGeometry(0.009, 0.014, 32),
-      new THREE.MeshBasicMaterial({ color: COLORS.zmp, depthTest: false }));
+    this.zmp = new THREE.Mesh(flat(new THREE.RingGeometry(0.009, 0.014, 32)),
+      basic({ color: COLORS.zmp, depthTest: false }));
     this.zmp.renderOrder = 6;
     this.world.add(this.zmp);
     this.comGround = disc(0.007, COLORS.com, 0.003);
-    this.com = new THREE.Mesh(new THREE.SphereGeometry(0.009, 16, 12), new THREE.MeshBasicMaterial({ color: COLORS.com, depthTest: false }));
+    this.com = new THREE.Mesh(flat(new THREE.SphereGeometry(0.009, 16, 12)), basic({ color: COLORS.com, depthTest: false }));
     this.com.renderOrder = 7;
     this.world.add(this.com);
-    this.comLine = new THREE.Line(new THREE.BufferGeometry().setFromPoints([new THREE.Vector3(), new THREE.Vector3()]),
-      new THREE.LineDashedMaterial({ color: COLORS.com, dashSize: 0.01, gapSize: 0.006, depthTest: false }));
+    // COM to the ground, dashed (10 mm dashes, 6 mm gaps): the dashes as segments, so the plain line shader.
+    const dashes = new THREE.BufferGeometry();
+    dashes.setAttribute('position', new THREE.BufferAttribute(new Float32Array(COM_DASHES * 6), 3));
+    this.comLine = new THREE.LineSegments(dashes, basic({ color: COLORS.com, depthTest: false }));
+    this.comLine.frustumCulled = false;
     this.comLine.renderOrder = 7;
     this.world.add(this.comLine);
     this.copTrail = this.trail(COLORS.cop);
     this.zmpTrail = this.trail(COLORS.zmp);
     this.push = new THREE.ArrowHelper(new THREE.Vector3(1, 0, 0), new THREE.Vector3(), 0.1, COLORS.push, 0.03, 0.018);
     this.push.visible = false;
+    this.push.line.material = basic({ color: COLORS.push });
+    this.push.cone.material = basic({ color: COLORS.push });
+    if (this.push.cone.geometry.hasAttribute('normal')) flat(this.push.cone.geometry);
     this.world.add(this.push);
 
     this.robot = null;
@@ -119,7 +201,7 @@ export class Scene {
     const geometry = new THREE.BufferGeometry();
     geometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(n * 3), 3));
     geometry.setDrawRange(0, 0);
-    const line = new THREE.Line(geometry, new THREE.LineBasicMaterial({ color, transparent: true, opacity: 0.7, depthTest: false }));
+    const line = new THREE.Line(geometry, basic({ color, transparent: true, opacity: 0.7, depthTest: false }));
     line.renderOrder = 4;
     line.frustumCulled = false;
     line.capacity = n;
@@ -130,6 +212,8 @@ export class Scene {
   resize() {
     const el = this.canvas.parentElement;
     const w = Math.max(1, el.clientWidth), h = Math.max(1, el.clientHeight);
+    const dpr = window.devicePixelRatio || 1;
+    this.renderer.setPixelRatio(this.software ? Math.min(dpr, Math.sqrt(SOFTWARE_PIXELS / (w * h))) : dpr);
     this.renderer.setSize(w, h, false);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
@@ -155,36 +239,53 @@ export class Scene {
   }
 
   // Footsteps as drawn: planned outlines (sole-sized, centred on the sole from the planned ankle point),
-  // actual soles filled. `t` decides which are drawn as done (solid) and which are still to come (faint).
+  // actual soles filled. `update` decides which are drawn as done (solid) and which are still to come (faint).
   setPlannedSteps(steps) {
-    this.planGroup.clear();
-    this.planSteps = steps.map((s) => {
-      const c = soleCentreFromAnkle(s);
-      const hw = SOLE.length / 2, hh = SOLE.width / 2;
-      const g = new THREE.BufferGeometry().setFromPoints([
-        new THREE.Vector3(-hw, -hh, 0), new THREE.Vector3(hw, -hh, 0), new THREE.Vector3(hw, hh, 0), new THREE.Vector3(-hw, hh, 0)]);
-      const line = new THREE.LineLoop(g, this.planMaterials[0]);
-      line.position.set(c.x, c.y, 0.0015);
-      line.rotation.z = s.yaw;
-      line.renderOrder = 3;
-      line.userData.step = s;
-      this.planGroup.add(line);
-      return line;
-    });
+    this.planSteps = steps;
+    const hw = SOLE.length / 2, hh = SOLE.width / 2;
+    const corners = [[-hw, -hh], [hw, -hh], [hw, -hh], [hw, hh], [hw, hh], [-hw, hh], [-hw, hh], [-hw, -hh]];  // 4 edges
+    this.setStepBuffer(this.planDrawn, steps, corners, (s) => ({ ...soleCentreFromAnkle(s), yaw: s.yaw }));
   }
 
   setActualSteps(steps) {
-    this.stepGroup.clear();
-    const geometry = new THREE.PlaneGeometry(SOLE.length, SOLE.width);
-    this.actualSteps = steps.map((s) => {
-      const m = new THREE.Mesh(geometry, this.stepMaterials[0]);
-      m.position.set(s.x, s.y, 0.001);
-      m.rotation.z = s.yaw;
-      m.renderOrder = 2;
-      m.userData.step = s;
-      this.stepGroup.add(m);
-      return m;
-    });
+    this.actualSteps = steps;
+    const hw = SOLE.length / 2, hh = SOLE.width / 2;
+    const corners = [[-hw, -hh], [hw, -hh], [hw, hh], [-hw, -hh], [hw, hh], [-hw, hh]];  // 2 triangles
+    this.setStepBuffer(this.stepDrawn, steps, corners, (s) => s);
+  }
+
+  setStepBuffer(objects, steps, corners, centre) {
+    const v = new Float32Array(steps.length * corners.length * 3);
+    let k = 0;
+    for (const s of steps) {
+      const c = centre(s), cos = Math.cos(c.yaw), sin = Math.sin(c.yaw);
+      for (const [dx, dy] of corners) {
+        v[k++] = c.x + cos * dx - sin * dy;
+        v[k++] = c.y + sin * dx + cos * dy;
+        v[k++] = 0;
+      }
+    }
+    const position = new THREE.BufferAttribute(v, 3);
+    for (const o of objects) {
+      o.geometry.dispose();
+      o.geometry = new THREE.BufferGeometry();
+      o.geometry.setAttribute('position', position);
+      o.geometry.setDrawRange(0, 0);
+    }
+    objects.perStep = corners.length;
+    this.needsRender = true;
+  }
+
+  // Steps begun by time t (sorted by t0): drawn solid; the rest faint.
+  showStepsAt(objects, steps, t) {
+    let lo = 0, hi = steps.length;
+    while (lo < hi) {
+      const mid = (lo + hi) >> 1;
+      if (steps[mid].t0 <= t) lo = mid + 1; else hi = mid;
+    }
+    const n = objects.perStep ?? 0;
+    objects[0].geometry.setDrawRange(0, lo * n);
+    objects[1].geometry.setDrawRange(lo * n, (steps.length - lo) * n);
   }
 
   // The state at one ground-truth row (and the darwin-walk row that goes with it, or -1).
@@ -197,8 +298,8 @@ export class Scene {
       this.robot.rotation.set(g('roll'), g('pitch'), g('yaw'), 'ZYX');
       for (const s of this.servos) this.robot.setJointValue(s.joint, s.sign * (truth.get(s.column, row) - s.offset));
     }
-    for (const line of this.planSteps) line.material = this.planMaterials[line.userData.step.t0 <= t ? 0 : 1];
-    for (const m of this.actualSteps) m.material = this.stepMaterials[m.userData.step.t0 <= t ? 0 : 1];
+    this.showStepsAt(this.planDrawn, this.planSteps, t);
+    this.showStepsAt(this.stepDrawn, this.actualSteps, t);
 
     const show = (obj, x, y, z) => {
       obj.visible = Number.isFinite(x) && Number.isFinite(y);
@@ -211,10 +312,13 @@ export class Scene {
     this.comLine.visible = this.com.visible;
     if (this.comLine.visible) {
       const p = this.comLine.geometry.attributes.position;
-      p.setXYZ(0, cx, cy, 0.003);
-      p.setXYZ(1, cx, cy, cz);
+      let k = 0;
+      for (let z = 0.003; z < cz && k < COM_DASHES; z += 0.016, ++k) {
+        p.setXYZ(2 * k, cx, cy, z);
+        p.setXYZ(2 * k + 1, cx, cy, Math.min(cz, z + 0.01));
+      }
       p.needsUpdate = true;
-      this.comLine.computeLineDistances();
+      this.comLine.geometry.setDrawRange(0, 2 * k);
     }
     this.fillTrail(this.copTrail, truth.col('t'), truth.has('cop_x') ? truth.col('cop_x') : null,
       truth.has('cop_y') ? truth.col('cop_y') : null, row, t);
@@ -283,5 +387,65 @@ export class Scene {
 
   render() {
     this.renderer.render(this.scene, this.camera);
+  }
+
+  // Without a GPU each shader takes a few hundred ms to compile and each new kind of draw (shader, blending,
+  // lines or triangles) as long again to build for the CPU renderer, the first time it is drawn. So every
+  // kind of thing the view draws (footsteps, trails, the push arrow, the COM line, a mesh in the robot's
+  // material) is put in the scene shrunk to nothing and its shaders compiled (prepare: the compiler runs
+  // while the page goes on, as long as nothing asks about the result), then drawn once (warmUp) while the
+  // logs are still coming in, instead of all of it in the first frame with the data.
+  prepare() {
+    const dot = { foot: 'l', x: 0, y: 0, yaw: 0, t0: 0, t1: 0 };
+    this.dummy = { plan: [dot, { ...dot, t0: 1 }], actual: [dot, { ...dot, t0: 1 }],
+      stand: new THREE.Mesh(new THREE.BoxGeometry(1e-6, 1e-6, 1e-6), this.robotMaterial) };
+    this.dummy.stand.position.copy(this.target);
+    this.world.add(this.dummy.stand);
+    this.setPlannedSteps(this.dummy.plan);
+    this.setActualSteps(this.dummy.actual);
+    this.renderer.compile(this.scene, this.camera);
+  }
+
+  warmUp() {
+    const d = this.dummy;
+    if (!d) return;
+    this.dummy = null;
+    const push = this.push.visible;
+    this.push.visible = true;
+    this.push.setLength(1e-6, 1e-6, 1e-6);
+    for (const line of [this.copTrail, this.zmpTrail, this.comLine]) if (line.geometry.drawRange.count === 0) line.geometry.setDrawRange(0, 2);
+    const steps = [this.planDrawn, this.stepDrawn];
+    for (const objects of steps) objects.forEach((o) => o.scale.setScalar(1e-6));
+    if (this.planSteps === d.plan) this.showStepsAt(this.planDrawn, d.plan, 0.5);
+    if (this.actualSteps === d.actual) this.showStepsAt(this.stepDrawn, d.actual, 0.5);
+    this.render();
+    for (const objects of steps) objects.forEach((o) => o.scale.setScalar(1));
+    if (this.planSteps === d.plan) this.setPlannedSteps([]);  // unless the real ones came meanwhile
+    if (this.actualSteps === d.actual) this.setActualSteps([]);
+    this.push.visible = push;
+    this.world.remove(d.stand);
+    d.stand.geometry.dispose();
+    this.needsRender = true;
+  }
+
+  // Resolves with performance.now() once the GPU (or the CPU drawing for it) has finished everything
+  // asked of it so far: a WebGL2 fence, polled without blocking. What render() returns is only the time
+  // the commands were sent; this is when the frame's pixels exist.
+  whenDrawn() {
+    const gl = this.renderer.getContext();
+    if (typeof gl.fenceSync !== 'function') return new Promise((r) => setTimeout(() => r(performance.now()), 0));
+    const sync = gl.fenceSync(gl.SYNC_GPU_COMMANDS_COMPLETE, 0);
+    gl.flush();
+    return new Promise((resolve) => {
+      const poll = () => {
+        if (gl.isContextLost() || gl.getSyncParameter(sync, gl.SYNC_STATUS) === gl.SIGNALED) {
+          gl.deleteSync(sync);
+          resolve(performance.now());
+        } else {
+          setTimeout(poll, 1);
+        }
+      };
+      setTimeout(poll, 0);
+    });
   }
 }
