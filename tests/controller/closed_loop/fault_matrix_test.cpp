@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "darwin/experiment/run_table.hpp"
+#include "log_wait.hpp"
 #include "sim_process.hpp"
 
 namespace {
@@ -36,9 +37,10 @@ struct FaultRun {
 };
 
 // darwin-walk --walk 0.1,0,0@SECONDS against darwin-sim with `sim_extra`; `action` (may be empty) runs
-// `action_after` of wall time into the walk with the two processes.
+// with the two processes once darwin-walk has logged `rows_before` periods of the walk (read from its
+// log: a fixed sleep measured the machine's load, and under it the action came during start-up).
 FaultRun run_with_fault(double seconds, const std::vector<std::string>& sim_extra,
-                        std::function<void(SimProcess&, Process&)> action = {}, std::chrono::milliseconds action_after = 0ms) {
+                        std::function<void(SimProcess&, Process&)> action = {}, std::size_t rows_before = 0) {
   const auto dir = darwin::sim::apptest::make_temp_dir();
   const auto truth_path = dir / "truth.csv", ctl_path = dir / "controller.csv";
   std::vector<std::string> sim_args{"--plant", "ode", "--clock", "lockstep", "--log", truth_path.string()};
@@ -52,7 +54,7 @@ FaultRun run_with_fault(double seconds, const std::vector<std::string>& sim_extr
                   ctl_path.string()},
                  dir, "darwin-walk");
     if (action) {
-      std::this_thread::sleep_for(action_after);
+      EXPECT_TRUE(darwin::closed_loop_test::wait_for_rows(ctl_path, rows_before, 120s)) << "the walk did not get going";
       EXPECT_TRUE(walk.running()) << walk.stderr_text();
       const auto t0 = Clock::now();
       action(sim, walk);
@@ -172,7 +174,7 @@ TEST(FaultMatrix, RepliesLaterThanTheTimeoutStopTheWalkAndStandWithExitSix) {
         std::this_thread::sleep_for(1500ms);
         sim.process().signal(SIGCONT);
       },
-      1500ms);
+      100);  // 1 s into the walk
   print("late replies", r);
   EXPECT_EQ(goals_outside_limits(r.sim_err), 0) << r.sim_err;
   EXPECT_EQ(r.exit_code, 6);
@@ -193,7 +195,7 @@ TEST(FaultMatrix, RepliesLaterThanTheTimeoutStopTheWalkAndStandWithExitSix) {
 }
 
 TEST(FaultMatrix, SimulatorKilledMidWalkEndsTheRunAtOnceWithExitSix) {
-  const auto r = run_with_fault(600, {}, [](SimProcess& sim, Process&) { sim.process().signal(SIGKILL); }, 1500ms);
+  const auto r = run_with_fault(600, {}, [](SimProcess& sim, Process&) { sim.process().signal(SIGKILL); }, 100);
   print("simulator killed", r);
   EXPECT_EQ(r.exit_code, 6);
   EXPECT_TRUE(one_line(r.err)) << r.err;
@@ -237,8 +239,9 @@ TEST(FaultMatrix, PtyHangUpEndsTheRunWithExitSixAndAReopenedPortWalksAgain) {
   std::string err;
   {
     auto tap = start_tap("first.tap");
-    Process walk(DARWIN_WALK_EXE, {"--port", tap_path, "--clock", "lockstep", "--walk", "0.1,0,0@600"}, dir, "walk1");
-    std::this_thread::sleep_for(2000ms);
+    Process walk(DARWIN_WALK_EXE, {"--port", tap_path, "--clock", "lockstep", "--walk", "0.1,0,0@600", "--log", (dir / "walk1.csv").string()},
+                 dir, "walk1");
+    ASSERT_TRUE(darwin::closed_loop_test::wait_for_rows(dir / "walk1.csv", 100, 120s)) << "the walk did not get going";
     ASSERT_TRUE(walk.running()) << walk.stderr_text();
     const auto t0 = Clock::now();
     tap->signal(SIGKILL);
