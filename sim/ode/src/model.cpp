@@ -4,6 +4,7 @@
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <deque>
@@ -64,6 +65,47 @@ void combine(Lumped& acc, double m, const Eigen::Vector3d& c, const Eigen::Matri
 bool fail(std::string* error, const std::string& message) {
   if (error) *error = message;
   return false;
+}
+
+// The offset of the first byte that keeps `text` from being UTF-8 text without NUL (RFC 3629: no
+// overlong forms, no surrogates, nothing above U+10FFFF), or npos. TinyXML 2.6.2, which urdfdom parses
+// with, steps over a multi-byte character by its lead byte's length without looking at the bytes it
+// skips: a lead byte near the end of the text (or before a NUL) made it step past the string's
+// terminator and read the heap beyond it (ASan: heap-buffer-overflow in TiXmlBase::ReadName; found
+// with fuzz_urdf). XML allows neither NUL nor malformed UTF-8, so such a file is refused before
+// TinyXML sees it.
+std::size_t first_non_utf8(const std::string& text) {
+  const auto* b = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned c = b[i];
+    if (c == 0) return i;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    std::size_t len;
+    unsigned lo = 0x80, hi = 0xBF;  // the allowed range of the second byte
+    if (c >= 0xC2 && c <= 0xDF) {
+      len = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      len = 3;
+      if (c == 0xE0) lo = 0xA0;
+      if (c == 0xED) hi = 0x9F;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      len = 4;
+      if (c == 0xF0) lo = 0x90;
+      if (c == 0xF4) hi = 0x8F;
+    } else {
+      return i;
+    }
+    if (n - i < len) return i;
+    if (b[i + 1] < lo || b[i + 1] > hi) return i;
+    for (std::size_t k = 2; k < len; ++k)
+      if (b[i + k] < 0x80 || b[i + k] > 0xBF) return i;
+    i += len;
+  }
+  return std::string::npos;
 }
 
 }  // namespace
@@ -131,10 +173,17 @@ std::optional<RobotModel> load_robot_model(const std::string& urdf_path, const s
   }
   std::stringstream text;
   text << in.rdbuf();
+  const std::string xml = text.str();
+  if (const std::size_t bad = first_non_utf8(xml); bad != std::string::npos) {
+    const std::size_t line = 1 + static_cast<std::size_t>(std::count(xml.begin(), xml.begin() + static_cast<std::ptrdiff_t>(bad), '\n'));
+    fail(error, urdf_path + ":" + std::to_string(line) + ": not UTF-8 text (byte " + std::to_string(bad) +
+                    (xml[bad] == '\0' ? " is NUL" : " starts a malformed or truncated character") + ")");
+    return std::nullopt;
+  }
 
   CaptureHandler capture;
   console_bridge::useOutputHandler(&capture);
-  urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDF(text.str());
+  urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDF(xml);
   console_bridge::restorePreviousOutputHandler();
   if (!urdf_model) {
     fail(error, urdf_path + ": urdfdom could not parse the file: " + capture.messages);

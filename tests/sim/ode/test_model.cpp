@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -129,4 +130,40 @@ TEST(Model, CollisionsOfNoSizeAndNonFiniteValuesAreRefused) {
   }
   EXPECT_NE(error_of(replace_first("<origin xyz=\"0.028", "<origin xyz=\"nan")), "(loaded)");
   EXPECT_NE(error_of(replace_first("<mass value=\"0.975599\"", "<mass value=\"inf\"")), "(loaded)");
+}
+
+// TinyXML 2.6.2 (under urdfdom) steps over a multi-byte character by its lead byte's length: a file
+// ending in a lead byte (or one before a NUL) made it read past the end of the text (ASan:
+// heap-buffer-overflow in TiXmlBase::ReadName, found with fuzz_urdf; its input ends in 0xC7). A file
+// that is not UTF-8 text, or holds a NUL, is refused with one line naming the file, line and byte
+// before TinyXML sees it; UTF-8 text (the shipped URDF's comments have the section sign, C2 A7) still loads.
+TEST(Model, TextThatIsNotUtf8IsRefusedBeforeTheXmlParser) {
+  std::ifstream in(test::asset("darwin-op.urdf"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string urdf = ss.str();
+  ASSERT_NE(urdf.find("\xc2\xa7"), std::string::npos) << "the shipped URDF has a multi-byte character";
+  const std::string path = (std::filesystem::temp_directory_path() / ("darwin-model-utf8-" + std::to_string(::getpid()) + ".urdf")).string();
+  auto error_of = [&](const std::string& text) {
+    std::ofstream(path, std::ios::binary) << text;
+    std::string err;
+    const auto m = load_robot_model(path, test::asset("darwin-op-servos.yaml"), &err);
+    std::filesystem::remove(path);
+    return m ? std::string("(loaded)") : err;
+  };
+  EXPECT_EQ(error_of(urdf), "(loaded)");
+  const std::size_t lines = static_cast<std::size_t>(std::count(urdf.begin(), urdf.end(), '\n'));
+  const std::string at_end = path + ":" + std::to_string(lines + 1) + ": not UTF-8 text (byte " + std::to_string(urdf.size());
+  for (const std::string lead : {"\xc7", "\xe2\x82", "\xf0\x9f\x98"}) {  // a character cut off at the end
+    const std::string err = error_of(urdf + lead);
+    EXPECT_EQ(err, at_end + " starts a malformed or truncated character)") << err;
+  }
+  EXPECT_EQ(error_of(urdf + std::string(1, '\0')), at_end + " is NUL)");
+  // Malformed in the middle: a lone continuation byte, an overlong form, a surrogate, above U+10FFFF.
+  const std::size_t head = urdf.find('\n') + 1;  // the start of line 2
+  for (const std::string bad : {"\x80", "\xc0\xaf", "\xed\xa0\x80", "\xf4\x90\x80\x80", "\xff"}) {
+    const std::string err = error_of(urdf.substr(0, head) + bad + urdf.substr(head));
+    EXPECT_EQ(err, path + ":2: not UTF-8 text (byte " + std::to_string(head) + " starts a malformed or truncated character)") << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 0);
+  }
 }
