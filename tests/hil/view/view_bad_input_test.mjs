@@ -33,6 +33,8 @@ async function check(args, pattern, { rowsShown } = {}) {
     const shown = await page.evaluate(() => [...document.querySelectorAll('#messages .error')].map((e) => e.textContent));
     assert.deepEqual(shown, [lines[0]], 'the page shows the same line');
     if (rowsShown !== undefined) {
+      // The error line can show before the rows have arrived: wait for the data too.
+      await page.waitForFunction(() => window.darwinView?.ready, { timeout: 60000 });
       const rows = await page.evaluate(() => window.darwinView.chartData().x.t.length);
       assert.equal(rows, rowsShown);
     }
