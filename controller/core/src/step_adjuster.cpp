@@ -125,7 +125,7 @@ std::optional<StepRetarget> StepAdjuster::update(double now, const Eigen::Vector
   // The peak in the direction the push first showed: a swing back does not reverse the landing.
   if (state_.error.norm() > peak_.norm() && (peak_.squaredNorm() == 0 || state_.error.dot(peak_) > 0)) peak_ = state_.error;
   // Towards gain * the peak error, at most max_rate * period per tick.
-  const Eigen::Vector2d want = limit(params_.gain * peak_, target->swing, target->stance.yaw, stepping_out_ && target->first);
+  const Eigen::Vector2d want = limit(params_.gain * peak_, target->swing, target->stance.yaw, stepping_out_);
   Eigen::Vector2d step = want - state_.offset;
   const double max_step = params_.max_rate * params_.period;
   if (step.norm() > max_step) step *= max_step / step.norm();
