@@ -118,22 +118,17 @@ export class Scene {
       basic({ color: COLORS.steps, transparent: true, opacity: 0.55, depthWrite: false }),
       basic({ color: COLORS.steps, transparent: true, opacity: 0.15, depthWrite: false }),
     ];
-    this.planDrawn = this.planMaterials.map((m) => {
-      const o = new THREE.LineSegments(new THREE.BufferGeometry(), m);
-      o.position.z = 0.0015;
-      o.renderOrder = 3;
+    // One drawn object per material, all over the group's one buffer: `Kind` is LineSegments or Mesh.
+    const drawnOver = (Kind, materials, group, z, renderOrder) => materials.map((m) => {
+      const o = new Kind(new THREE.BufferGeometry(), m);
+      o.position.z = z;
+      o.renderOrder = renderOrder;
       o.frustumCulled = false;
-      this.planGroup.add(o);
+      group.add(o);
       return o;
     });
-    this.stepDrawn = this.stepMaterials.map((m) => {
-      const o = new THREE.Mesh(new THREE.BufferGeometry(), m);
-      o.position.z = 0.001;
-      o.renderOrder = 2;
-      o.frustumCulled = false;
-      this.stepGroup.add(o);
-      return o;
-    });
+    this.planDrawn = drawnOver(THREE.LineSegments, this.planMaterials, this.planGroup, 0.0015, 3);
+    this.stepDrawn = drawnOver(THREE.Mesh, this.stepMaterials, this.stepGroup, 0.001, 2);
     this.planSteps = [];
     this.actualSteps = [];
 
