@@ -29,6 +29,8 @@ zmp:
 
 body:
   com_offset: [-0.016, 0.0, -0.123]  # whole-body COM in the torso frame (m)
+  com_model: lumped     # lumped: the COM is com_offset in the torso frame; links: the torso is moved until
+                        # the link-by-link mass model's COM (legs as solved, arms and head as held) is on the plan
   torso_pitch_deg: 0.0
   reach_margin: 0.02    # start-up reach check margin (m)
 

@@ -132,6 +132,10 @@ void read(const yaml::Reader& r, const YAML::Node& root, WalkConfig& c) {
                            const auto a = r.numbers<3>(v, kk, {}, "3 numbers [x, y, z] (m)");
                            for (int i = 0; i < 3; ++i) g.com_offset[i] = a[i];
                          }},
+                        {"com_model", [&](const YAML::Node& v, const std::string& kk) {
+                           g.com_model = r.choice(v, kk, {"lumped", "links"}) == 0 ? PatternGeneratorParams::ComModel::Lumped
+                                                                                  : PatternGeneratorParams::ComModel::Links;
+                         }},
                         {"torso_pitch_deg", deg(g.torso_pitch)},
                         {"reach_margin", num(g.reach_margin)}});
      }},

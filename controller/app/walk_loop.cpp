@@ -61,7 +61,9 @@ std::unique_ptr<WalkLoop> WalkLoop::create(const WalkConfig& cfg, std::string& e
   };
   auto supervisor = FuzzySupervisor::create(cfg.fuzzy);
   if (!supervisor) return refuse("config: fuzzy: " + supervisor.error());
-  auto generator = WalkingPatternGenerator::create(cfg.generator);
+  PatternGeneratorParams generator_params = cfg.generator;
+  generator_params.upper_body = cfg.upper_body_pose_rad;  // body.com_model links: the arms and head as held
+  auto generator = WalkingPatternGenerator::create(generator_params);
   if (!generator) return refuse("config: " + generator.error());
   const double T = generator->period();
   auto trunk = AttitudeFilter::create(T, cfg.tilt_filter_time_constant);

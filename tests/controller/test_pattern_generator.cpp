@@ -55,8 +55,10 @@ Stats run(WalkingPatternGenerator& g, const WalkCommand& cmd, double walk_time, 
     }
     EXPECT_GE(o.left_foot.position.z(), 0);
     EXPECT_GE(o.right_foot.position.z(), 0);
-    // The COM is where the torso and the COM offset put it.
-    EXPECT_LT((o.torso * g.params().com_offset - o.com).norm(), 1e-12);
+    // The COM is where the torso and the COM offset put it (the lumped model; Links: its own test).
+    if (g.params().com_model == PatternGeneratorParams::ComModel::Lumped) {
+      EXPECT_LT((o.torso * g.params().com_offset - o.com).norm(), 1e-12);
+    }
     s.last = o;
     ++s.ticks;
   }
@@ -194,4 +196,56 @@ TEST(PatternGenerator, ResetRestartsAtAPose) {
   EXPECT_EQ(o.status, TickStatus::Ok);
   const double yaw = Eigen::AngleAxisd(o.torso.linear()).angle();
   EXPECT_NEAR(yaw, 0.5, 1e-12);
+}
+
+// The link-by-link COM model, cross-checked against body_com(): every tick of a walk puts the mass
+// model's COM of the pose it outputs (torso and leg angles, arms as given) on the planned COM. The
+// lumped model, by the same check, is millimetres off: the legs' mass does not follow the torso.
+TEST(PatternGeneratorComModel, LinksPutTheMassModelsComOnThePlanAndLumpedDoesNot) {
+  WalkCommand cmd;
+  cmd.walk = true;
+  cmd.vx = 0.1;
+  auto worst = [&](PatternGeneratorParams::ComModel model, double* residual) {
+    PatternGeneratorParams p;
+    p.com_model = model;
+    p.upper_body[0] = -0.8, p.upper_body[1] = 0.8;  // shoulders back, as darwin-walk holds them
+    auto g = make(p);
+    double err = 0, res = 0;
+    for (int k = 0; k < 600; ++k) {
+      TickInput in;
+      in.command = cmd;
+      const TickOutput o = g.tick(in);
+      EXPECT_EQ(o.status, TickStatus::Ok) << "tick " << k;
+      ServoAngles q = p.upper_body;
+      for (int j = 0; j < 12; ++j) q[6 + j] = o.servo_angles[j];
+      const Eigen::Vector3d com = o.torso * body_com(p.body, q);
+      const double e = (com.head<2>() - o.com.head<2>()).norm();
+      if (model == PatternGeneratorParams::ComModel::Links) EXPECT_NEAR(o.com_model_residual, e, 1e-12) << "tick " << k;
+      if (k > 0) err = std::max(err, e);  // tick 0 starts the iteration from the lumped placement
+      res = std::max(res, o.com_model_residual);
+    }
+    *residual = res;
+    return err;
+  };
+  double residual_links = 0, residual_lumped = 0;
+  const double links = worst(PatternGeneratorParams::ComModel::Links, &residual_links);
+  const double lumped = worst(PatternGeneratorParams::ComModel::Lumped, &residual_lumped);
+  std::cout << "worst mass-model COM error over a 6 s walk: links " << links * 1e3 << " mm, lumped "
+            << lumped * 1e3 << " mm\n";
+  EXPECT_LT(links, 0.2e-3);
+  EXPECT_LT(residual_links, 1e-3);  // tick 0 included
+  EXPECT_EQ(residual_lumped, 0.0);
+  EXPECT_GT(lumped, 5e-3);
+}
+
+TEST(PatternGeneratorComModel, LinksSettingsAreChecked) {
+  PatternGeneratorParams p;
+  p.com_model = PatternGeneratorParams::ComModel::Links;
+  p.com_iterations = 0;
+  EXPECT_FALSE(WalkingPatternGenerator::create(p));
+  p.com_iterations = 2;
+  p.upper_body[3] = NAN;
+  EXPECT_FALSE(WalkingPatternGenerator::create(p));
+  p.upper_body[3] = 0;
+  EXPECT_TRUE(WalkingPatternGenerator::create(p));
 }

@@ -47,6 +47,12 @@ Result<WalkingPatternGenerator> WalkingPatternGenerator::create(const PatternGen
                                  validate_descent(p.swing, p.planner.timing.single_support)})
     if (!err.empty()) return Error{err};
   if (!p.com_offset.allFinite()) return Error{"pattern generator: com_offset must be finite"};
+  if (p.com_model == PatternGeneratorParams::ComModel::Links) {
+    if (p.com_iterations < 1 || p.com_iterations > 10) return Error{"pattern generator: com_iterations must be in 1..10"};
+    for (const double a : p.upper_body)
+      if (!std::isfinite(a)) return Error{"pattern generator: upper_body angles must be finite"};
+    if (!(p.body.total_mass() > 0)) return Error{"pattern generator: the body mass model has no mass"};
+  }
   if (!std::isfinite(p.torso_pitch) || std::abs(p.torso_pitch) > 0.6)
     return Error{"pattern generator: torso_pitch must be within +-0.6 rad"};
   if (!std::isfinite(p.reach_margin) || p.reach_margin < 0)
@@ -122,6 +128,7 @@ void WalkingPatternGenerator::reset(const Pose2D& w) {
   axis_x_ = preview_.rest_state(w.x);
   axis_y_ = preview_.rest_state(w.y);
   tick_ = 0;
+  torso_shift_.setZero();
   const GaitSample g = planner_.sample(0.0);
   const Eigen::Isometry3d torso = torso_pose({w.x, w.y}, w.yaw);
   const auto l = leg_inverse_kinematics(Foot::Left, torso.inverse() * foot_pose(grounded(g.left)),
@@ -147,6 +154,35 @@ bool WalkingPatternGenerator::landing_reachable(const StepRetarget& r) const {
     if (!ik.ok()) return false;
   }
   return true;
+}
+
+double WalkingPatternGenerator::place_torso(const Eigen::Vector2d& com_xy, double yaw, const FootState& left,
+                                            const FootState& right, Eigen::Isometry3d& torso, IkResult& l, IkResult& r) {
+  const Eigen::Isometry3d left_pose = foot_pose(left), right_pose = foot_pose(right);
+  auto solve = [&](const Eigen::Vector2d& shift) {
+    torso = torso_pose(com_xy + shift, yaw);
+    const Eigen::Isometry3d inv = torso.inverse();
+    l = leg_inverse_kinematics(Foot::Left, inv * left_pose, params_.leg, &limits_);
+    r = leg_inverse_kinematics(Foot::Right, inv * right_pose, params_.leg, &limits_);
+  };
+  if (params_.com_model == PatternGeneratorParams::ComModel::Lumped) {
+    solve(Eigen::Vector2d::Zero());
+    return 0.0;
+  }
+  // Fixed-point iteration on the torso's horizontal shift: the whole-body COM moves ~0.7 m per metre
+  // of torso, so each step removes ~70 % of the error; warm-started from the last tick's shift.
+  auto com_error = [&]() -> Eigen::Vector2d {
+    ServoAngles q = params_.upper_body;
+    const auto legs = to_servo_angles(l.q, r.q);
+    for (int k = 0; k < 12; ++k) q[6 + k] = legs[k];
+    return com_xy - (torso * body_com(params_.body, q)).head<2>();
+  };
+  solve(torso_shift_);
+  for (int i = 0; i < params_.com_iterations && l.ok() && r.ok(); ++i) {
+    torso_shift_ += com_error();
+    solve(torso_shift_);
+  }
+  return l.ok() && r.ok() ? com_error().norm() : 0.0;
 }
 
 TickOutput WalkingPatternGenerator::tick(const TickInput& in) {
@@ -186,13 +222,8 @@ TickOutput WalkingPatternGenerator::tick(const TickInput& in) {
   }
   const double yaw =
       wrap_angle(out.left_foot.yaw + wrap_angle(out.right_foot.yaw - out.left_foot.yaw) / 2);
-  out.torso = torso_pose({x(0), y(0)}, yaw);
-  const Eigen::Isometry3d inv = out.torso.inverse();
-
-  const IkResult l =
-      leg_inverse_kinematics(Foot::Left, inv * foot_pose(out.left_foot), params_.leg, &limits_);
-  const IkResult r =
-      leg_inverse_kinematics(Foot::Right, inv * foot_pose(out.right_foot), params_.leg, &limits_);
+  IkResult l, r;
+  out.com_model_residual = place_torso({x(0), y(0)}, yaw, out.left_foot, out.right_foot, out.torso, l, r);
   out.ik_left = l.status;
   out.ik_right = r.status;
   if (l.ok()) last_left_ = l.q;

@@ -39,6 +39,7 @@ std::vector<std::pair<std::string, double>> flatten(const WalkConfig& c) {
   add("zmp.delta", g.zmp.inward_shift);
   add("zmp.transition", static_cast<double>(g.zmp.transition));
   for (int i = 0; i < 3; ++i) add("body.com_offset." + std::to_string(i), g.com_offset[i]);
+  add("body.com_model", static_cast<double>(g.com_model));
   add("body.torso_pitch", g.torso_pitch);
   add("body.reach_margin", g.reach_margin);
   for (int j = 0; j < 6; ++j) add("gains.leg_p." + std::to_string(j), c.leg_p(j));

@@ -9,6 +9,7 @@
 #include <optional>
 #include <vector>
 
+#include "darwin/controller/body_mass.hpp"
 #include "darwin/controller/footstep_planner.hpp"
 #include "darwin/controller/leg_kinematics.hpp"
 #include "darwin/controller/preview_control.hpp"
@@ -29,6 +30,17 @@ struct PatternGeneratorParams {
   // torso COM) in the default crouch; with the ROBOTIS CAD torso COM it is about (-0.006, 0, -0.109).
   // The torso height follows as z_c - com_offset.z (upright torso): 0.323 m, hip at 0.2008 m.
   Eigen::Vector3d com_offset{-0.016, 0.0, -0.123};
+  // How the torso is placed under the planned COM. Lumped: the COM is com_offset in the torso frame,
+  // whatever the legs do. Links: com_offset is only the first guess; the torso is then moved
+  // horizontally until the link-by-link mass model's COM (body_mass.hpp: the legs as solved, the
+  // arms and head at upper_body) is on the plan. The legs' mass stays with the feet, so with the
+  // lumped model the whole-body COM sways ~70 % as far as planned (measured on darwin-sim), and the
+  // walk-ready arms put it ~9 mm behind com_offset.
+  enum class ComModel { Lumped, Links };
+  ComModel com_model = ComModel::Lumped;
+  ServoAngles upper_body{};         // Links: servo angles of IDs 1-6, 19, 20 (7-18 come from the IK)
+  BodyMassModel body;               // Links: the mass model
+  int com_iterations = 2;           // Links: corrections per tick, from the last tick's torso shift
   double torso_pitch = 0.0;         // constant forward lean of the torso (rad)
   // Construction-time reach check: the feet at +-(max step / 2 + reach_margin) from the COM,
   // at +-max_turn/2 and at the lift height must all be solvable within the joint limits.
@@ -97,6 +109,9 @@ struct TickOutput {
 
   LegAngles left_leg{}, right_leg{};     // IK convention; held at the last valid value on failure
   std::array<double, 12> servo_angles{}; // servo convention (rad), servo IDs 7..18 in order
+  // Links: how far the mass model's COM of this pose is from `com` (horizontal, m) after the
+  // corrections; 0 with the lumped model.
+  double com_model_residual = 0;
 };
 
 class WalkingPatternGenerator {
@@ -119,6 +134,10 @@ class WalkingPatternGenerator {
  private:
   // Torso pose for a COM position and torso yaw.
   Eigen::Isometry3d torso_pose(const Eigen::Vector2d& com_xy, double yaw) const;
+  // The legs for the feet from a torso placed for `com_xy` (+ torso_shift_ with the Links model,
+  // which it then updates); returns the residual COM error of the Links model (0 with Lumped).
+  double place_torso(const Eigen::Vector2d& com_xy, double yaw, const FootState& left, const FootState& right,
+                     Eigen::Isometry3d& torso, IkResult& l, IkResult& r);
   // A retarget's landing is reachable by its leg (IK) from the torso now and above the stance foot.
   bool landing_reachable(const StepRetarget& r) const;
 
@@ -130,6 +149,7 @@ class WalkingPatternGenerator {
   std::vector<double> ref_x_, ref_y_;
   std::int64_t tick_ = 0;
   LegAngles last_left_{}, last_right_{};
+  Eigen::Vector2d torso_shift_ = Eigen::Vector2d::Zero();  // Links: the torso's offset from the lumped placement
 };
 
 }  // namespace darwin::controller
