@@ -194,6 +194,21 @@ std::optional<RobotModel> load_robot_model(const std::string& urdf_path, const s
     return std::nullopt;
   }
 
+  // urdfdom builds its tree from the joints without checking that a link has one parent: a link that
+  // is the child of two joints can close a loop, and the walk below would never end (fuzz_urdf).
+  {
+    std::map<std::string, std::string> parent_joint_of;
+    for (const auto& [name, joint] : urdf_model->joints_) {
+      if (!joint) continue;
+      const auto [it, inserted] = parent_joint_of.emplace(joint->child_link_name, name);
+      if (!inserted) {
+        fail(error, urdf_path + ": link '" + joint->child_link_name + "' is the child of two joints ('" + it->second +
+                        "' and '" + name + "'): a URDF must be a tree");
+        return std::nullopt;
+      }
+    }
+  }
+
   RobotModel model;
   // Walk the tree breadth-first. Each URDF link either becomes a model link (root, or child of a
   // movable joint) or is folded into the model link it is fixed to.
@@ -205,7 +220,12 @@ std::optional<RobotModel> load_robot_model(const std::string& urdf_path, const s
   std::map<int, Lumped> lumped;
   std::deque<Item> queue;
   queue.push_back({urdf_model->getRoot(), -1, Eigen::Isometry3d::Identity()});
+  std::size_t visited = 0;
   while (!queue.empty()) {
+    if (++visited > urdf_model->links_.size()) {  // every link once: anything else is not a tree
+      fail(error, urdf_path + ": its links do not form a tree (a link is reached twice)");
+      return std::nullopt;
+    }
     Item it = queue.front();
     queue.pop_front();
     int owner = it.owner;

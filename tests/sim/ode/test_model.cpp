@@ -167,3 +167,27 @@ TEST(Model, TextThatIsNotUtf8IsRefusedBeforeTheXmlParser) {
     EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 0);
   }
 }
+
+// A link that is the child of two joints (fuzz_urdf: two such joints closed a loop in urdfdom's tree,
+// and the loader's walk never ended) is refused in one line naming the link and both joints.
+TEST(Model, ALinkWithTwoParentJointsIsRefused) {
+  std::ifstream in(test::asset("darwin-op.urdf"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string urdf = ss.str();
+  // A second joint whose child is the left shoulder, hung from the left upper arm, below it.
+  const std::string extra =
+      "<joint name=\"loop\" type=\"fixed\"><parent link=\"armUpperL\"/><child link=\"shoulderL\"/></joint>\n";
+  ASSERT_NE(urdf.find("<child link=\"shoulderL\""), std::string::npos) << "the shipped URDF's names changed";
+  ASSERT_NE(urdf.find("name=\"armUpperL\""), std::string::npos) << "the shipped URDF's names changed";
+  urdf.insert(urdf.rfind("</robot>"), extra);
+  const std::string path = (std::filesystem::temp_directory_path() / ("darwin-model-loop-" + std::to_string(::getpid()) + ".urdf")).string();
+  std::ofstream(path, std::ios::binary) << urdf;
+  std::string err;
+  const auto m = load_robot_model(path, test::asset("darwin-op-servos.yaml"), &err);
+  std::filesystem::remove(path);
+  EXPECT_FALSE(m);
+  EXPECT_NE(err.find("link 'shoulderL' is the child of two joints"), std::string::npos) << err;
+  EXPECT_NE(err.find("'loop'"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 0);
+}
