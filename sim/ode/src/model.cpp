@@ -204,6 +204,9 @@ std::optional<RobotModel> load_robot_model(const std::string& urdf_path, const s
       if (!inserted) {
         fail(error, urdf_path + ": link '" + joint->child_link_name + "' is the child of two joints ('" + it->second +
                         "' and '" + name + "'): a URDF must be a tree");
+        // Its links may now own each other (child_links are shared pointers): let them go.
+        for (auto& [link_name, link] : urdf_model->links_)
+          if (link) link->child_links.clear(), link->child_joints.clear();
         return std::nullopt;
       }
     }
