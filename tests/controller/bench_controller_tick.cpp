@@ -101,7 +101,11 @@ void BM_ControllerTickWithBusTraffic(benchmark::State& state) {
     benchmark::DoNotOptimize(sensors.position_rad[12]);
   }
 }
-BENCHMARK(BM_ControllerTickWithBusTraffic)->Repetitions(5)->ReportAggregatesOnly(true);
+// Repetitions come from the command line (--benchmark_repetitions=5 --benchmark_report_aggregates_only=true):
+// fixed here, they overrode the smoke run's single one, and Google Benchmark 1.7 aborted ("ComputeStats:
+// Check `(run_iterations) == (run.iterations)' failed") when the slow sanitizer build's repetitions
+// settled on different iteration counts.
+BENCHMARK(BM_ControllerTickWithBusTraffic);
 
 }  // namespace
 

@@ -35,8 +35,14 @@ TEST(FirstReply, AFreshSimulatorAnswersItsFirstClientsFirstPacketWithinFiveMilli
   // 100 of 100 on an idle machine (measured, tests/sim/app/README.md); CI shares its two cores with
   // other tests (a descheduled process misses 5 ms whatever it does), so up to five late ones are
   // tolerated here. Polling every 5 ms made about half of them late.
+#if defined(__SANITIZE_ADDRESS__)
+  // The sanitizer suite (.ci/sanitize) checks memory, not time: instrumented, darwin-sim starts and
+  // answers more slowly (median 1.3 ms, 5 over 5 ms, measured), so only the answers are checked there.
+  std::printf("[first reply] sanitizer build: the time bounds are not checked\n");
+#else
   EXPECT_LE(late, 5);
   EXPECT_LT(ms[kStarts / 2], 1.0);
+#endif
 }
 
 }  // namespace
