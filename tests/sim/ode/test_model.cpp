@@ -23,6 +23,26 @@ RobotModel load() {
   return m ? *m : RobotModel{};
 }
 
+std::string shipped_urdf() {
+  std::ifstream in(test::asset("darwin-op.urdf"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string temp_urdf_path(const std::string& tag) {
+  return (std::filesystem::temp_directory_path() / ("darwin-model-" + tag + "-" + std::to_string(::getpid()) + ".urdf")).string();
+}
+
+// `text` loaded as the URDF at `path` (written, then removed): "(loaded)" or the loader's one-line error.
+std::string load_error(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+  std::string err;
+  const auto m = load_robot_model(path, test::asset("darwin-op-servos.yaml"), &err);
+  std::filesystem::remove(path);
+  return m ? std::string("(loaded)") : err;
+}
+
 }  // namespace
 
 TEST(Model, TotalMassIsWebotsModel) {
@@ -96,24 +116,15 @@ TEST(Model, MissingFileIsAClearError) {
 // after the model had loaded, and a collision with a number urdfdom could not read was left out with
 // only a console message. Found with tests/sim/fuzz (fuzz_urdf). Each is now an error at load.
 TEST(Model, CollisionsOfNoSizeAndNonFiniteValuesAreRefused) {
-  std::ifstream in(test::asset("darwin-op.urdf"));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string urdf = ss.str();
+  const std::string urdf = shipped_urdf();
   auto replace_first = [&](const std::string& from, const std::string& to) {
     std::string s = urdf;
     const auto at = s.find(from);
     EXPECT_NE(at, std::string::npos) << from;
     return at == std::string::npos ? s : s.replace(at, from.size(), to);
   };
-  const std::string path = (std::filesystem::temp_directory_path() / ("darwin-model-test-" + std::to_string(::getpid()) + ".urdf")).string();
-  auto error_of = [&](const std::string& text) {
-    std::ofstream(path) << text;
-    std::string err;
-    const auto m = load_robot_model(path, test::asset("darwin-op-servos.yaml"), &err);
-    std::filesystem::remove(path);
-    return m ? std::string("(loaded)") : err;
-  };
+  const std::string path = temp_urdf_path("test");
+  auto error_of = [&](const std::string& text) { return load_error(path, text); };
   EXPECT_EQ(error_of(urdf), "(loaded)");
   const auto box = urdf.substr(urdf.find("<box size=\""), urdf.find("/>", urdf.find("<box size=\"")) - urdf.find("<box size=\""));
   for (const std::string size : {"0.1 -1 0.05", "0.1 0 0.05"}) {
@@ -138,19 +149,10 @@ TEST(Model, CollisionsOfNoSizeAndNonFiniteValuesAreRefused) {
 // that is not UTF-8 text, or holds a NUL, is refused with one line naming the file, line and byte
 // before TinyXML sees it; UTF-8 text (the shipped URDF's comments have the section sign, C2 A7) still loads.
 TEST(Model, TextThatIsNotUtf8IsRefusedBeforeTheXmlParser) {
-  std::ifstream in(test::asset("darwin-op.urdf"));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string urdf = ss.str();
+  const std::string urdf = shipped_urdf();
   ASSERT_NE(urdf.find("\xc2\xa7"), std::string::npos) << "the shipped URDF has a multi-byte character";
-  const std::string path = (std::filesystem::temp_directory_path() / ("darwin-model-utf8-" + std::to_string(::getpid()) + ".urdf")).string();
-  auto error_of = [&](const std::string& text) {
-    std::ofstream(path, std::ios::binary) << text;
-    std::string err;
-    const auto m = load_robot_model(path, test::asset("darwin-op-servos.yaml"), &err);
-    std::filesystem::remove(path);
-    return m ? std::string("(loaded)") : err;
-  };
+  const std::string path = temp_urdf_path("utf8");
+  auto error_of = [&](const std::string& text) { return load_error(path, text); };
   EXPECT_EQ(error_of(urdf), "(loaded)");
   const std::size_t lines = static_cast<std::size_t>(std::count(urdf.begin(), urdf.end(), '\n'));
   const std::string at_end = path + ":" + std::to_string(lines + 1) + ": not UTF-8 text (byte " + std::to_string(urdf.size());
@@ -171,22 +173,15 @@ TEST(Model, TextThatIsNotUtf8IsRefusedBeforeTheXmlParser) {
 // A link that is the child of two joints (fuzz_urdf: two such joints closed a loop in urdfdom's tree,
 // and the loader's walk never ended) is refused in one line naming the link and both joints.
 TEST(Model, ALinkWithTwoParentJointsIsRefused) {
-  std::ifstream in(test::asset("darwin-op.urdf"));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string urdf = ss.str();
+  std::string urdf = shipped_urdf();
   // A second joint whose child is the left shoulder, hung from the left upper arm, below it.
   const std::string extra =
       "<joint name=\"loop\" type=\"fixed\"><parent link=\"armUpperL\"/><child link=\"shoulderL\"/></joint>\n";
   ASSERT_NE(urdf.find("<child link=\"shoulderL\""), std::string::npos) << "the shipped URDF's names changed";
   ASSERT_NE(urdf.find("name=\"armUpperL\""), std::string::npos) << "the shipped URDF's names changed";
   urdf.insert(urdf.rfind("</robot>"), extra);
-  const std::string path = (std::filesystem::temp_directory_path() / ("darwin-model-loop-" + std::to_string(::getpid()) + ".urdf")).string();
-  std::ofstream(path, std::ios::binary) << urdf;
-  std::string err;
-  const auto m = load_robot_model(path, test::asset("darwin-op-servos.yaml"), &err);
-  std::filesystem::remove(path);
-  EXPECT_FALSE(m);
+  const std::string err = load_error(temp_urdf_path("loop"), urdf);
+  EXPECT_NE(err, "(loaded)");
   EXPECT_NE(err.find("link 'shoulderL' is the child of two joints"), std::string::npos) << err;
   EXPECT_NE(err.find("'loop'"), std::string::npos) << err;
   EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 0);
