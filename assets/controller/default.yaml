@@ -26,6 +26,10 @@ step:                   # footstep planner (paper 2.1) and swing foot (2.3)
 zmp:
   delta: 0.0            # lateral compensation δ, inward > 0 (m)
   transition: linear    # ZMP transfer in double support: linear or smooth
+  correction: none      # multibody: Kajita's second preview stage. The COM is moved until the multibody ZMP
+                        # of the planned motion (link masses, legs by IK, arms and head as held) is on the
+                        # reference, over multibody_horizon ahead; needs body.com_model lumped
+  multibody_horizon: 0.8  # s, <= preview.horizon
 
 body:
   com_offset: [-0.016, 0.0, -0.123]  # whole-body COM in the torso frame (m)

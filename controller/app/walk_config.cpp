@@ -125,7 +125,12 @@ void read(const yaml::Reader& r, const YAML::Node& root, WalkConfig& c) {
        r.section(n, k, {{"delta", num(g.zmp.inward_shift)},
                         {"transition", [&](const YAML::Node& v, const std::string& kk) {
                            g.zmp.transition = r.choice(v, kk, {"linear", "smooth"}) == 0 ? ZmpTransition::Linear : ZmpTransition::Smooth;
-                         }}});
+                         }},
+                        {"correction", [&](const YAML::Node& v, const std::string& kk) {
+                           g.zmp_correction = r.choice(v, kk, {"none", "multibody"}) == 0 ? PatternGeneratorParams::ZmpCorrection::None
+                                                                                        : PatternGeneratorParams::ZmpCorrection::Multibody;
+                         }},
+                        {"multibody_horizon", num(g.multibody_horizon)}});
      }},
     {"body", [&](const YAML::Node& n, const std::string& k) {
        r.section(n, k, {{"com_offset", [&](const YAML::Node& v, const std::string& kk) {

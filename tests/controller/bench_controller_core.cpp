@@ -6,8 +6,12 @@
 
 using namespace darwin::controller;
 
+// Argument: 0 = the cart-table plan alone, 1 = with Kajita's second stage (zmp_correction multibody,
+// which rolls the plan 0.8 s ahead every tick); compare the two in one run.
 static void BM_PatternGeneratorTick(benchmark::State& state) {
-  auto g = std::move(*WalkingPatternGenerator::create({}));
+  PatternGeneratorParams p;
+  if (state.range(0) == 1) p.zmp_correction = PatternGeneratorParams::ZmpCorrection::Multibody;
+  auto g = std::move(*WalkingPatternGenerator::create(p));
   const TickInput in{{0.15, 0.02, 0.2, true}, {}};
   for (int k = 0; k < 200; ++k) g.tick(in);  // into steady walking
   for (auto _ : state) {
@@ -16,7 +20,7 @@ static void BM_PatternGeneratorTick(benchmark::State& state) {
     if (g.next_tick() > 100000) g.reset();  // keep the walk bounded
   }
 }
-BENCHMARK(BM_PatternGeneratorTick);
+BENCHMARK(BM_PatternGeneratorTick)->Arg(0)->Arg(1);
 
 static void BM_PreviewStepOneAxis(benchmark::State& state) {
   auto pc = std::move(*PreviewController::create({}));

@@ -5,7 +5,10 @@
 #include <cmath>
 #include <numbers>
 
+#include <Eigen/Geometry>
+
 #include "darwin/controller/body_mass.hpp"
+#include "darwin/controller/cart_table.hpp"
 
 namespace {
 
@@ -50,6 +53,82 @@ TEST(BodyMass, JointsMoveTheirLinksAndEverythingBelow) {
   ServoAngles h{};
   h[18] = 1.0;
   EXPECT_NEAR(body_com(m, h).z(), zero.z(), 1e-12);
+}
+
+// A crouched pose with the arms back and one leg lifted, and a torso placement in the world.
+ServoAngles some_pose() {
+  ServoAngles q{};
+  q[0] = -0.8, q[1] = 0.8, q[4] = -0.5, q[5] = 0.5;            // arms back, elbows bent
+  q[10] = -0.6, q[11] = 0.9, q[12] = 1.1, q[13] = -1.1;  // hips and knees bent, the left hip further
+  q[14] = 0.5, q[15] = -0.5, q[9] = 0.05;                  // ankles, a little left hip roll
+  return q;
+}
+
+BodyMassPoints in_world(const BodyMassPoints& torso_frame, const Eigen::Isometry3d& torso) {
+  BodyMassPoints w;
+  for (std::size_t i = 0; i < w.size(); ++i) w[i] = torso * torso_frame[i];
+  return w;
+}
+
+TEST(BodyMass, MassPointsWeighToTheWholeBodyCom) {
+  const BodyMassModel m;
+  const BodyMassPoints p = body_mass_points(m, some_pose());
+  Eigen::Vector3d moment = m.torso_mass * p[0];
+  for (int i = 0; i < kBodyServos; ++i) moment += m.links[static_cast<std::size_t>(i)].mass * p[static_cast<std::size_t>(i) + 1];
+  EXPECT_LT((moment / m.total_mass() - body_com(m, some_pose())).norm(), 1e-15);
+  EXPECT_EQ(p[0], m.torso_com);  // the torso does not move in its own frame
+}
+
+// Cross-checks of the multibody ZMP against the two cases with a known answer.
+TEST(BodyMass, MultibodyZmpAtRestIsTheComsGroundProjection) {
+  const BodyMassModel m;
+  const Eigen::Isometry3d torso = Eigen::Translation3d(0.3, -0.2, 0.32) * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ());
+  const BodyMassPoints p = in_world(body_mass_points(m, some_pose()), torso);
+  const Eigen::Vector3d com = torso * body_com(m, some_pose());
+  const Eigen::Vector2d zmp = multibody_zmp(m, p, p, p, 0.01);
+  EXPECT_LT((zmp - com.head<2>()).norm(), 1e-12);
+  // The ground plane does not matter at rest.
+  EXPECT_LT((multibody_zmp(m, p, p, p, 0.01, 9.81, -0.05) - com.head<2>()).norm(), 1e-12);
+}
+
+TEST(BodyMass, MultibodyZmpOfABodyAcceleratingAsOneIsTheCartTableZmp) {
+  const BodyMassModel m;
+  const double T = 0.01;
+  const Eigen::Vector3d v(0.12, -0.05, 0), a(1.3, -0.9, 0);  // horizontal: the cart-table's case
+  const Eigen::Isometry3d torso(Eigen::Translation3d(0.0, 0.0, 0.323));
+  const BodyMassPoints rest = in_world(body_mass_points(m, some_pose()), torso);
+  auto at = [&](double t) {
+    BodyMassPoints p = rest;
+    for (auto& x : p) x += v * t + 0.5 * a * t * t;
+    return p;
+  };
+  const Eigen::Vector2d zmp = multibody_zmp(m, at(-T), at(0), at(T), T);
+  const Eigen::Vector3d com = torso * body_com(m, some_pose());
+  auto cart = CartTableModel::create({com.z(), T, 9.81});
+  ASSERT_TRUE(cart);
+  EXPECT_NEAR(zmp.x(), cart->zmp({com.x(), v.x(), a.x()}), 1e-9);
+  EXPECT_NEAR(zmp.y(), cart->zmp({com.y(), v.y(), a.y()}), 1e-9);
+  // A vertical acceleration scales the horizontal one's effect by g / (g + zdd).
+  const Eigen::Vector3d up(0, 0, 2.0);
+  auto lifted = [&](double t) {
+    BodyMassPoints p = at(t);
+    for (auto& x : p) x += 0.5 * up * t * t;
+    return p;
+  };
+  const Eigen::Vector2d zmp_up = multibody_zmp(m, lifted(-T), lifted(0), lifted(T), T);
+  EXPECT_NEAR(zmp_up.x(), com.x() - com.z() * a.x() / (9.81 + up.z()), 1e-9);
+  EXPECT_NEAR(zmp_up.y(), com.y() - com.z() * a.y() / (9.81 + up.z()), 1e-9);
+}
+
+TEST(BodyMass, AFallingBodyHasNoZmp) {
+  const BodyMassModel m;
+  const BodyMassPoints rest = body_mass_points(m, ServoAngles{});
+  auto at = [&](double t) {
+    BodyMassPoints p = rest;
+    for (auto& x : p) x.z() -= 0.5 * 9.81 * t * t;
+    return p;
+  };
+  EXPECT_TRUE(std::isnan(multibody_zmp(m, at(-0.01), at(0), at(0.01), 0.01).x()));
 }
 
 }  // namespace

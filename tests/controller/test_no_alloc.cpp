@@ -25,8 +25,15 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace darwin::controller;
 
-TEST(PatternGenerator, TickDoesNotAllocate) {
-  auto g = std::move(*WalkingPatternGenerator::create({}));
+// Each ZMP correction (none; Kajita's second stage, which rolls the plan ahead every tick).
+class TickAllocation : public ::testing::TestWithParam<PatternGeneratorParams::ZmpCorrection> {};
+
+TEST_P(TickAllocation, TickDoesNotAllocate) {
+  PatternGeneratorParams p;
+  p.zmp_correction = GetParam();
+  auto created = WalkingPatternGenerator::create(p);
+  ASSERT_TRUE(created) << created.error();
+  auto g = std::move(*created);
   for (int k = 0; k < 100; ++k) g.tick({{0.1, 0, 0, true}, {}});
   long worst = 0;
   int failures = 0;
@@ -46,6 +53,10 @@ TEST(PatternGenerator, TickDoesNotAllocate) {
   { std::vector<int> v(10); }
   EXPECT_GT(g_allocations.load(), before);  // the counter does count
 }
+
+INSTANTIATE_TEST_SUITE_P(PatternGenerator, TickAllocation,
+                         ::testing::Values(PatternGeneratorParams::ZmpCorrection::None,
+                                           PatternGeneratorParams::ZmpCorrection::Multibody));
 
 TEST(StateEstimator, UpdateDoesNotAllocate) {
   auto g = std::move(*WalkingPatternGenerator::create({}));

@@ -2,8 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <iostream>
+#include <vector>
 
+#include "darwin/controller/body_mass.hpp"
 #include "darwin/controller/walking_pattern_generator.hpp"
 
 using namespace darwin::controller;
@@ -236,6 +239,53 @@ TEST(PatternGeneratorComModel, LinksPutTheMassModelsComOnThePlanAndLumpedDoesNot
   EXPECT_LT(residual_links, 1e-3);  // tick 0 included
   EXPECT_EQ(residual_lumped, 0.0);
   EXPECT_GT(lumped, 5e-3);
+}
+
+TEST(PatternGeneratorZmpCorrection, SettingsAreChecked) {
+  PatternGeneratorParams p;
+  p.zmp_correction = PatternGeneratorParams::ZmpCorrection::Multibody;
+  EXPECT_TRUE(WalkingPatternGenerator::create(p));
+  p.com_model = PatternGeneratorParams::ComModel::Links;  // the correction is made for the lumped placement
+  auto links = WalkingPatternGenerator::create(p);
+  ASSERT_FALSE(links);
+  EXPECT_NE(links.error().find("lumped"), std::string::npos) << links.error();
+  p.com_model = PatternGeneratorParams::ComModel::Lumped;
+  for (const double bad : {0.01, p.preview.horizon + 0.01, double(NAN)}) {
+    p.multibody_horizon = bad;
+    auto g = WalkingPatternGenerator::create(p);
+    ASSERT_FALSE(g) << bad;
+    EXPECT_NE(g.error().find("multibody_horizon"), std::string::npos) << g.error();
+  }
+  p.multibody_horizon = p.preview.horizon;
+  EXPECT_TRUE(WalkingPatternGenerator::create(p));
+}
+
+// Standing still the correction settles to a constant: the static multibody ZMP is the mass model's
+// COM (arms and head as held), so the plan's COM moves by that COM's offset from the reference.
+// (The mass model's COM then follows only ~75 % of the way: the legs stay with the feet.)
+TEST(PatternGeneratorZmpCorrection, StandingStillTheCorrectionSettlesToAConstant) {
+  PatternGeneratorParams plain, corrected;
+  plain.upper_body[0] = -0.8, plain.upper_body[1] = 0.8;  // shoulders back, as darwin-walk holds them
+  corrected = plain;
+  corrected.zmp_correction = PatternGeneratorParams::ZmpCorrection::Multibody;
+  auto a = make(plain), b = make(corrected);
+  Eigen::Vector3d first = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 400; ++k) {
+    const TickOutput oa = a.tick({}), ob = b.tick({});
+    ASSERT_EQ(ob.status, TickStatus::Ok);
+    const Eigen::Vector3d shift = ob.com - oa.com;
+    if (k == 300) first = shift;
+    if (k > 300) EXPECT_LT((shift - first).norm(), 1e-6) << "tick " << k;
+    if (k == 399) {
+      ServoAngles q = plain.upper_body;
+      for (int j = 0; j < 12; ++j) q[6 + j] = oa.servo_angles[j];
+      const Eigen::Vector2d off = oa.zmp_reference - (oa.torso * body_com(plain.body, q)).head<2>();
+      std::printf("standing: the mass model's COM is (%+.1f, %+.1f) mm from the reference, the correction (%+.1f, %+.1f) mm\n",
+                  1e3 * off.x(), 1e3 * off.y(), 1e3 * shift.x(), 1e3 * shift.y());
+      EXPECT_GT(off.norm(), 0.005);  // walk-ready arms: the plan's lumped COM is millimetres off
+      EXPECT_LT((shift.head<2>() - off).norm(), 0.5e-3);
+    }
+  }
 }
 
 TEST(PatternGeneratorComModel, LinksSettingsAreChecked) {

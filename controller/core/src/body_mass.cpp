@@ -1,6 +1,7 @@
 #include "darwin/controller/body_mass.hpp"
 
 #include <Eigen/Geometry>
+#include <limits>
 
 namespace darwin::controller {
 
@@ -53,12 +54,13 @@ double BodyMassModel::total_mass() const {
   return m;
 }
 
-Eigen::Vector3d body_com(const BodyMassModel& model, const ServoAngles& q) {
+BodyMassPoints body_mass_points(const BodyMassModel& model, const ServoAngles& q) {
   // Each link's displacement from the zero pose, x -> R x + p: its parent's, then its own joint's
   // rotation about the joint's zero-pose anchor.
   std::array<Eigen::Matrix3d, kBodyServos> R;
   std::array<Eigen::Vector3d, kBodyServos> p;
-  Eigen::Vector3d moment = model.torso_mass * model.torso_com;
+  BodyMassPoints points;
+  points[0] = model.torso_com;
   for (int i = 0; i < kBodyServos; ++i) {
     const BodyLink& l = model.links[static_cast<std::size_t>(i)];
     const Eigen::Matrix3d Rj = Eigen::AngleAxisd(q[static_cast<std::size_t>(i)], l.axis).matrix();
@@ -68,9 +70,32 @@ Eigen::Vector3d body_com(const BodyMassModel& model, const ServoAngles& q) {
     } else {
       R[i] = R[l.parent] * Rj, p[i] = R[l.parent] * pj + p[l.parent];
     }
-    moment += l.mass * (R[i] * l.com + p[i]);
+    points[static_cast<std::size_t>(i) + 1] = R[i] * l.com + p[i];
   }
+  return points;
+}
+
+Eigen::Vector3d body_com(const BodyMassModel& model, const ServoAngles& q) {
+  const BodyMassPoints points = body_mass_points(model, q);
+  Eigen::Vector3d moment = model.torso_mass * points[0];
+  for (int i = 0; i < kBodyServos; ++i) moment += model.links[static_cast<std::size_t>(i)].mass * points[static_cast<std::size_t>(i) + 1];
   return moment / model.total_mass();
+}
+
+Eigen::Vector2d multibody_zmp(const BodyMassModel& model, const BodyMassPoints& before, const BodyMassPoints& now,
+                              const BodyMassPoints& after, double period, double gravity, double ground_z) {
+  Eigen::Vector2d numerator = Eigen::Vector2d::Zero();
+  double denominator = 0;
+  for (std::size_t i = 0; i < now.size(); ++i) {
+    const double m = i == 0 ? model.torso_mass : model.links[i - 1].mass;
+    const Eigen::Vector3d a = (after[i] - 2 * now[i] + before[i]) / (period * period);
+    const double support = m * (a.z() + gravity);
+    numerator += support * now[i].head<2>() - m * (now[i].z() - ground_z) * a.head<2>();
+    denominator += support;
+  }
+  // In free fall (or pulled down) nothing presses on the ground: there is no ZMP.
+  if (!(denominator > 1e-9 * model.total_mass() * gravity)) return Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  return numerator / denominator;
 }
 
 }  // namespace darwin::controller

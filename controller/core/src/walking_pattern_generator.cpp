@@ -53,6 +53,16 @@ Result<WalkingPatternGenerator> WalkingPatternGenerator::create(const PatternGen
       if (!std::isfinite(a)) return Error{"pattern generator: upper_body angles must be finite"};
     if (!(p.body.total_mass() > 0)) return Error{"pattern generator: the body mass model has no mass"};
   }
+  if (p.zmp_correction == PatternGeneratorParams::ZmpCorrection::Multibody) {
+    if (p.com_model != PatternGeneratorParams::ComModel::Lumped)
+      return Error{"pattern generator: the multibody ZMP correction needs the lumped COM model"};
+    if (!std::isfinite(p.multibody_horizon) || p.multibody_horizon < 2 * p.preview.model.period ||
+        p.multibody_horizon > p.preview.horizon)
+      return Error{"pattern generator: multibody_horizon must be within [2 T, the preview horizon]"};
+    for (const double a : p.upper_body)
+      if (!std::isfinite(a)) return Error{"pattern generator: upper_body angles must be finite"};
+    if (!(p.body.total_mass() > 0)) return Error{"pattern generator: the body mass model has no mass"};
+  }
   if (!std::isfinite(p.torso_pitch) || std::abs(p.torso_pitch) > 0.6)
     return Error{"pattern generator: torso_pitch must be within +-0.6 rad"};
   if (!std::isfinite(p.reach_margin) || p.reach_margin < 0)
@@ -60,9 +70,11 @@ Result<WalkingPatternGenerator> WalkingPatternGenerator::create(const PatternGen
 
   auto preview = PreviewController::create(p.preview);
   if (!preview) return Error{preview.error()};
-  // The preview needs p_ref up to N*T ahead; keep one more step period planned than that.
-  p.planner.plan_ahead =
-      std::max(p.planner.plan_ahead, p.preview.horizon + 2 * p.planner.timing.period());
+  // The preview needs p_ref up to N*T ahead (the multibody correction's roll-ahead another
+  // multibody_horizon); keep one more step period planned than that.
+  const bool correcting = p.zmp_correction == PatternGeneratorParams::ZmpCorrection::Multibody;
+  p.planner.plan_ahead = std::max(p.planner.plan_ahead, p.preview.horizon + (correcting ? p.multibody_horizon : 0.0) +
+                                                            2 * p.planner.timing.period());
   auto planner = FootstepPlanner::create(p.planner);
   if (!planner) return Error{planner.error()};
 
@@ -72,8 +84,19 @@ Result<WalkingPatternGenerator> WalkingPatternGenerator::create(const PatternGen
   g.planner_ = std::move(*planner);
   g.limits_ = LegJointLimits::from_reference(p.limits);
   const std::size_t n = static_cast<std::size_t>(g.preview_.horizon_steps()) + 1;
-  g.ref_x_.assign(n, 0.0);
-  g.ref_y_.assign(n, 0.0);
+  if (correcting) {
+    // The roll-ahead steps the plan M + 1 times, each step reading N + 1 references.
+    g.correction_steps_ = static_cast<int>(std::lround(p.multibody_horizon / p.preview.model.period));
+    const std::size_t m = static_cast<std::size_t>(g.correction_steps_);
+    g.correction_ref_x_.assign(n, 0.0);
+    g.correction_ref_y_.assign(n, 0.0);
+    g.ahead_points_.resize(m + 2);
+    g.ref_x_.assign(n + m + 1, 0.0);
+    g.ref_y_.assign(n + m + 1, 0.0);
+  } else {
+    g.ref_x_.assign(n, 0.0);
+    g.ref_y_.assign(n, 0.0);
+  }
 
   // Reach check around a COM at the origin (upright walk frame).
   const double d = p.planner.half_separation;
@@ -129,6 +152,8 @@ void WalkingPatternGenerator::reset(const Pose2D& w) {
   axis_y_ = preview_.rest_state(w.y);
   tick_ = 0;
   torso_shift_.setZero();
+  correction_x_ = preview_.rest_state(0.0);
+  correction_y_ = preview_.rest_state(0.0);
   const GaitSample g = planner_.sample(0.0);
   const Eigen::Isometry3d torso = torso_pose({w.x, w.y}, w.yaw);
   const auto l = leg_inverse_kinematics(Foot::Left, torso.inverse() * foot_pose(grounded(g.left)),
@@ -185,6 +210,59 @@ double WalkingPatternGenerator::place_torso(const Eigen::Vector2d& com_xy, doubl
   return l.ok() && r.ok() ? com_error().norm() : 0.0;
 }
 
+void WalkingPatternGenerator::feet_at(const GaitSample& g, FootState& left, FootState& right) const {
+  left = grounded(g.left);
+  right = grounded(g.right);
+  if (g.phase == GaitPhase::SingleSupport && g.step) {
+    FootState& sw = g.step->swing == Foot::Left ? left : right;
+    sw = swing_foot(g.step->from, g.step->to, g.elapsed, g.duration, params_.swing);
+  }
+}
+
+void WalkingPatternGenerator::multibody_correction_reference(double t, const PreviewAxisState& x, const PreviewAxisState& y) {
+  const double T = period();
+  const std::size_t M = static_cast<std::size_t>(correction_steps_);
+  const std::size_t N1 = static_cast<std::size_t>(preview_.horizon_steps()) + 1;
+  // The cart-table plan rolled ahead (no supervisory term: its future is unknown), and the whole
+  // body's mass points along it.
+  PreviewAxisState ax = x, ay = y;
+  std::size_t hint = 0;
+  LegAngles last_l = last_left_, last_r = last_right_;
+  for (std::size_t j = 0; j < M + 2; ++j) {
+    const Eigen::Vector2d com(ax.x(0), ay.x(0));
+    if (j + 1 < M + 2) {
+      preview_.step(ax, std::span<const double>(ref_x_).subspan(j, N1));
+      preview_.step(ay, std::span<const double>(ref_y_).subspan(j, N1));
+    }
+    const GaitSample g = planner_.sample(t + static_cast<double>(j) * T, &hint);
+    FootState left, right;
+    feet_at(g, left, right);
+    const double yaw = wrap_angle(left.yaw + wrap_angle(right.yaw - left.yaw) / 2);
+    const Eigen::Isometry3d torso = torso_pose(com, yaw);
+    const Eigen::Isometry3d inv = torso.inverse();
+    const IkResult l = leg_inverse_kinematics(Foot::Left, inv * foot_pose(left), params_.leg, &limits_);
+    const IkResult r = leg_inverse_kinematics(Foot::Right, inv * foot_pose(right), params_.leg, &limits_);
+    if (l.ok()) last_l = l.q;  // an unreachable pose ahead holds the legs, as tick() does
+    if (r.ok()) last_r = r.q;
+    ServoAngles q = params_.upper_body;
+    const auto legs = to_servo_angles(last_l, last_r);
+    for (std::size_t k = 0; k < legs.size(); ++k) q[6 + k] = legs[k];
+    BodyMassPoints& p = ahead_points_[j];
+    p = body_mass_points(params_.body, q);
+    for (Eigen::Vector3d& v : p) v = torso * v;
+  }
+  const double g = params_.preview.model.gravity;
+  for (std::size_t j = 1; j <= M; ++j) {
+    const Eigen::Vector2d mb = multibody_zmp(params_.body, ahead_points_[j - 1], ahead_points_[j], ahead_points_[j + 1], T, g);
+    const bool finite = mb.allFinite();
+    correction_ref_x_[j] = finite ? ref_x_[j] - mb.x() : 0.0;
+    correction_ref_y_[j] = finite ? ref_y_[j] - mb.y() : 0.0;
+  }
+  correction_ref_x_[0] = correction_ref_x_[1];
+  correction_ref_y_[0] = correction_ref_y_[1];
+  for (std::size_t j = M + 1; j < N1; ++j) correction_ref_x_[j] = correction_ref_y_[j] = 0.0;
+}
+
 TickOutput WalkingPatternGenerator::tick(const TickInput& in) {
   const double T = period();
   const double t = static_cast<double>(tick_) * T;
@@ -199,10 +277,17 @@ TickOutput WalkingPatternGenerator::tick(const TickInput& in) {
   }
   const bool covered = sample_zmp_reference(planner_, params_.zmp, t, T, ref_x_, ref_y_);
 
-  const Eigen::Vector3d x = axis_x_.x, y = axis_y_.x;
+  const bool correcting = params_.zmp_correction == PatternGeneratorParams::ZmpCorrection::Multibody;
+  if (correcting) multibody_correction_reference(t, axis_x_, axis_y_);
+  Eigen::Vector3d x = axis_x_.x, y = axis_y_.x;
   const auto sx = preview_.step(axis_x_, ref_x_, in.u_s.x());
   const auto sy = preview_.step(axis_y_, ref_y_, in.u_s.y());
-  // ref buffers are sized N + 1 at construction, so both steps always succeed.
+  // ref buffers are sized N + 1 (or more) at construction, so both steps always succeed.
+  if (correcting) {
+    x += correction_x_.x, y += correction_y_.x;
+    preview_.step(correction_x_, correction_ref_x_);
+    preview_.step(correction_y_, correction_ref_y_);
+  }
   const double zc = params_.preview.model.com_height;
   out.com = {x(0), y(0), zc};
   out.com_velocity = {x(1), y(1), 0};
@@ -214,12 +299,7 @@ TickOutput WalkingPatternGenerator::tick(const TickInput& in) {
   const GaitSample g = planner_.sample(t);
   out.phase = g.phase;
   out.support = g.to;
-  out.left_foot = grounded(g.left);
-  out.right_foot = grounded(g.right);
-  if (g.phase == GaitPhase::SingleSupport && g.step) {
-    FootState& sw = g.step->swing == Foot::Left ? out.left_foot : out.right_foot;
-    sw = swing_foot(g.step->from, g.step->to, g.elapsed, g.duration, params_.swing);
-  }
+  feet_at(g, out.left_foot, out.right_foot);
   const double yaw =
       wrap_angle(out.left_foot.yaw + wrap_angle(out.right_foot.yaw - out.left_foot.yaw) / 2);
   IkResult l, r;

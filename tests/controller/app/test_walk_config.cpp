@@ -4,10 +4,13 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <string>
 #include <vector>
 
+#include "darwin/controller/body_mass.hpp"
+#include "darwin/controller/walking_pattern_generator.hpp"
 #include "walk_config.hpp"
 
 namespace {
@@ -38,6 +41,8 @@ std::vector<std::pair<std::string, double>> flatten(const WalkConfig& c) {
   add("step.max_turn", g.planner.limits.max_turn);
   add("zmp.delta", g.zmp.inward_shift);
   add("zmp.transition", static_cast<double>(g.zmp.transition));
+  add("zmp.correction", static_cast<double>(g.zmp_correction));
+  add("zmp.multibody_horizon", g.multibody_horizon);
   for (int i = 0; i < 3; ++i) add("body.com_offset." + std::to_string(i), g.com_offset[i]);
   add("body.com_model", static_cast<double>(g.com_model));
   add("body.torso_pitch", g.torso_pitch);
@@ -280,4 +285,82 @@ TEST(WalkConfig, FuzzyKeysAreRead) {
   auto s = darwin::controller::FuzzySupervisor::create(d.fuzzy);
   ASSERT_TRUE(s) << s.error();
   EXPECT_NEAR(s->lqr_gain()[0], 904.84, 0.05);
+}
+
+// What Kajita's second preview stage would correct, for the plan darwin-walk makes by default: the
+// multibody ZMP of the planned motion (every link's mass moving as the pose sequence says, arms and
+// head as held; body_mass.hpp) against the ZMP reference the cart-table plan was made for, over an 8 s
+// walk at 0.1 m/s. Lumped: the plan's COM is not the mass model's, and that ZMP runs behind the
+// reference by about as much. Links: no offset; what is left is the swing leg's and the torso's
+// accelerations in single support, about 10 mm. Kajita's second preview stage (zmp.correction multibody)
+// removes both. docs/results.md compares this with the robot's CoP.
+TEST(WalkConfig, ThePlannedMotionsMultibodyZmpAgainstItsReference) {
+  using namespace darwin::controller;
+  struct Stats {
+    double ss_x = 0, ss_y = 0, ds_x = 0, ds_y = 0, mean_x = 0;
+  };
+  using Correction = PatternGeneratorParams::ZmpCorrection;
+  auto measure = [](PatternGeneratorParams::ComModel model, Correction correction = Correction::None) {
+    const WalkConfig cfg;
+    PatternGeneratorParams p = cfg.generator;
+    p.com_model = model;
+    p.zmp_correction = correction;
+    p.upper_body = cfg.upper_body_pose_rad;  // as WalkLoop holds the arms and head
+    auto created = WalkingPatternGenerator::create(p);
+    EXPECT_TRUE(created) << created.error();
+    WalkingPatternGenerator g = std::move(*created);
+    g.reset();
+    std::vector<BodyMassPoints> points;
+    std::vector<TickOutput> out;
+    TickInput in;
+    in.command.walk = true;
+    in.command.vx = 0.1;
+    for (int k = 0; k < 900; ++k) {
+      out.push_back(g.tick(in));
+      ServoAngles q = p.upper_body;
+      for (int j = 0; j < 12; ++j) q[6 + j] = out.back().servo_angles[j];
+      BodyMassPoints b = body_mass_points(p.body, q);
+      for (auto& x : b) x = out.back().torso * x;
+      points.push_back(b);
+    }
+    Stats s;
+    int n_ss = 0, n_ds = 0;
+    for (std::size_t k = 100; k + 1 < out.size(); ++k) {  // from 1 s: walking
+      EXPECT_EQ(out[k].status, TickStatus::Ok);
+      const Eigen::Vector2d e =
+          multibody_zmp(p.body, points[k - 1], points[k], points[k + 1], g.period()) - out[k].zmp_reference;
+      if (out[k].phase == GaitPhase::SingleSupport) s.ss_x += e.x() * e.x(), s.ss_y += e.y() * e.y(), ++n_ss;
+      if (out[k].phase == GaitPhase::DoubleSupport) s.ds_x += e.x() * e.x(), s.ds_y += e.y() * e.y(), ++n_ds;
+      s.mean_x += e.x();
+    }
+    EXPECT_GT(n_ss, 500);
+    EXPECT_GT(n_ds, 100);
+    s.ss_x = std::sqrt(s.ss_x / n_ss), s.ss_y = std::sqrt(s.ss_y / n_ss);
+    s.ds_x = std::sqrt(s.ds_x / n_ds), s.ds_y = std::sqrt(s.ds_y / n_ds);
+    s.mean_x /= n_ss + n_ds;
+    return s;
+  };
+  const Stats lumped = measure(PatternGeneratorParams::ComModel::Lumped);
+  const Stats links = measure(PatternGeneratorParams::ComModel::Links);
+  const Stats corrected = measure(PatternGeneratorParams::ComModel::Lumped, Correction::Multibody);
+  auto print = [](const char* name, const Stats& s) {
+    std::printf("planned motion's multibody ZMP - ZMP reference, %s: RMS x / y single support %.1f / %.1f mm, "
+                "double support %.1f / %.1f mm; mean x %+.1f mm\n",
+                name, 1e3 * s.ss_x, 1e3 * s.ss_y, 1e3 * s.ds_x, 1e3 * s.ds_y, 1e3 * s.mean_x);
+  };
+  print("lumped", lumped);
+  print("links", links);
+  print("lumped + zmp.correction multibody", corrected);
+  EXPECT_LT(lumped.mean_x, -0.005);  // the lumped COM is behind the mass model's
+  EXPECT_LT(std::abs(links.mean_x), 0.002);
+  EXPECT_LT(std::hypot(links.ds_x, links.ds_y), 0.006);  // the cart-table plan holds in double support
+  const double links_ss = std::hypot(links.ss_x, links.ss_y);
+  EXPECT_LT(links_ss, 0.013);  // and is about 10 mm off in single support,
+  EXPECT_GT(links_ss, 0.005);  // which is what a second preview stage would remove,
+  // and does, for the most part: the corrected plan's multibody ZMP is within about 3 mm RMS of its
+  // reference. What is left is the linearisation: a COM correction moves the torso, and the mass
+  // model's COM only ~75 % as far (the legs stay with the feet), so a quarter of the offset stays.
+  EXPECT_LT(std::abs(corrected.mean_x), 0.3 * std::abs(lumped.mean_x));
+  EXPECT_LT(std::hypot(corrected.ss_x, corrected.ss_y), 0.3 * std::hypot(lumped.ss_x, lumped.ss_y));
+  EXPECT_LT(std::hypot(corrected.ds_x, corrected.ds_y), 0.6 * std::hypot(lumped.ds_x, lumped.ds_y));
 }

@@ -35,7 +35,21 @@ struct BodyMassModel {
   double total_mass() const;
 };
 
+// Each body's COM in the torso frame at the given servo angles: [0] the torso, [i] the link servo ID i
+// moves. Their masses are BodyMassModel::torso_mass and links[i - 1].mass.
+using BodyMassPoints = std::array<Eigen::Vector3d, kBodyServos + 1>;
+BodyMassPoints body_mass_points(const BodyMassModel& model, const ServoAngles& servo_angles);
+
 // Whole-body COM in the torso frame at the given servo angles.
 Eigen::Vector3d body_com(const BodyMassModel& model, const ServoAngles& servo_angles);
+
+// The multibody ZMP of a motion on the ground plane z = ground_z, from the mass points (world frame)
+// of three poses `period` apart, at the middle one: each body's acceleration by the central second
+// difference, p = sum m_i ((zdd_i + g) x_i - xdd_i (z_i - ground_z)) / sum m_i (zdd_i + g). The
+// bodies' own rotational inertia is left out (the model has none). With every body accelerating
+// alike this is the cart-table ZMP of the COM; at rest, the COM's ground projection. NaN when nothing
+// presses on the ground (sum m_i (zdd_i + g) <= 0: falling).
+Eigen::Vector2d multibody_zmp(const BodyMassModel& model, const BodyMassPoints& before, const BodyMassPoints& now,
+                              const BodyMassPoints& after, double period, double gravity = 9.81, double ground_z = 0.0);
 
 }  // namespace darwin::controller

@@ -41,6 +41,15 @@ struct PatternGeneratorParams {
   ServoAngles upper_body{};         // Links: servo angles of IDs 1-6, 19, 20 (7-18 come from the IK)
   BodyMassModel body;               // Links: the mass model
   int com_iterations = 2;           // Links: corrections per tick, from the last tick's torso shift
+  // Kajita's second preview stage (Kajita et al. 2003, "Biped walking pattern generation by using
+  // preview control of zero-moment point"): each tick the cart-table plan is rolled
+  // multibody_horizon ahead, the multibody ZMP of that motion (body_mass_points: the feet as planned,
+  // the legs by IK, the arms and head at upper_body) is compared with the reference, and a second
+  // preview controller with the same gains moves the COM by the correction whose cart-table ZMP is
+  // that difference. None: the cart-table plan alone. Multibody needs the lumped COM model.
+  enum class ZmpCorrection { None, Multibody };
+  ZmpCorrection zmp_correction = ZmpCorrection::None;
+  double multibody_horizon = 0.8;   // s; the correction's reference beyond it is zero
   double torso_pitch = 0.0;         // constant forward lean of the torso (rad)
   // Construction-time reach check: the feet at +-(max step / 2 + reach_margin) from the COM,
   // at +-max_turn/2 and at the lift height must all be solvable within the joint limits.
@@ -140,6 +149,11 @@ class WalkingPatternGenerator {
                      Eigen::Isometry3d& torso, IkResult& l, IkResult& r);
   // A retarget's landing is reachable by its leg (IK) from the torso now and above the stance foot.
   bool landing_reachable(const StepRetarget& r) const;
+  // Both feet of a plan sample: grounded, or the swing foot along its trajectory.
+  void feet_at(const GaitSample& g, FootState& left, FootState& right) const;
+  // ZmpCorrection::Multibody: fills correction_ref_x_/y_ with p_ref - multibody ZMP along the plan rolled
+  // ahead from the cart-table states x, y (this tick's, before their step) from time t.
+  void multibody_correction_reference(double t, const PreviewAxisState& x, const PreviewAxisState& y);
 
   PatternGeneratorParams params_;
   PreviewController preview_;
@@ -150,6 +164,11 @@ class WalkingPatternGenerator {
   std::int64_t tick_ = 0;
   LegAngles last_left_{}, last_right_{};
   Eigen::Vector2d torso_shift_ = Eigen::Vector2d::Zero();  // Links: the torso's offset from the lumped placement
+  // ZmpCorrection::Multibody: the second stage's state, its reference, and the rolled-ahead poses.
+  PreviewAxisState correction_x_, correction_y_;
+  std::vector<double> correction_ref_x_, correction_ref_y_;
+  std::vector<BodyMassPoints> ahead_points_;
+  int correction_steps_ = 0;  // M = round(multibody_horizon / T)
 };
 
 }  // namespace darwin::controller
