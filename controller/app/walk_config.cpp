@@ -130,7 +130,7 @@ void read(const yaml::Reader& r, const YAML::Node& root, WalkConfig& c) {
                            g.zmp_correction = r.choice(v, kk, {"none", "multibody"}) == 0 ? PatternGeneratorParams::ZmpCorrection::None
                                                                                         : PatternGeneratorParams::ZmpCorrection::Multibody;
                          }},
-                        {"multibody_horizon", num(g.multibody_horizon)}});
+                        {"multibody_horizon", num(g.multibody_horizon, Range::above(0.0))}});
      }},
     {"body", [&](const YAML::Node& n, const std::string& k) {
        r.section(n, k, {{"com_offset", [&](const YAML::Node& v, const std::string& kk) {

@@ -212,6 +212,8 @@ TEST(WalkConfig, BadFilesNameTheFileLineAndKey) {
       << error_of("balance: {mode: fuzy}\n");
   EXPECT_NE(error_of("balance: {mode: fuzy}\n").find(", got 'fuzy'"), std::string::npos);
   EXPECT_EQ(error_of("buttons: {modes: [gyro, fast]}\n").rfind("walk.yaml:1:25: 'buttons.modes[1]': expected one of preview, gyro", 0), 0u);
+  EXPECT_EQ(error_of("zmp: {correction: kajita}\n"), "walk.yaml:1:19: 'zmp.correction': expected one of none, multibody, got 'kajita'");
+  EXPECT_EQ(error_of("zmp: {multibody_horizon: 0}\n"), "walk.yaml:1:26: 'zmp.multibody_horizon': must be > 0, got 0");
   EXPECT_EQ(error_of(""), "");  // an empty file changes nothing
 }
 
