@@ -47,18 +47,16 @@ Result<WalkingPatternGenerator> WalkingPatternGenerator::create(const PatternGen
                                  validate_descent(p.swing, p.planner.timing.single_support)})
     if (!err.empty()) return Error{err};
   if (!p.com_offset.allFinite()) return Error{"pattern generator: com_offset must be finite"};
-  if (p.com_model == PatternGeneratorParams::ComModel::Links) {
-    if (p.com_iterations < 1 || p.com_iterations > 10) return Error{"pattern generator: com_iterations must be in 1..10"};
-    for (const double a : p.upper_body)
-      if (!std::isfinite(a)) return Error{"pattern generator: upper_body angles must be finite"};
-    if (!(p.body.total_mass() > 0)) return Error{"pattern generator: the body mass model has no mass"};
-  }
-  if (p.zmp_correction == PatternGeneratorParams::ZmpCorrection::Multibody) {
-    if (p.com_model != PatternGeneratorParams::ComModel::Lumped)
-      return Error{"pattern generator: the multibody ZMP correction needs the lumped COM model"};
+  const bool links = p.com_model == PatternGeneratorParams::ComModel::Links;
+  const bool correcting = p.zmp_correction == PatternGeneratorParams::ZmpCorrection::Multibody;
+  if (links && (p.com_iterations < 1 || p.com_iterations > 10)) return Error{"pattern generator: com_iterations must be in 1..10"};
+  if (correcting) {
+    if (links) return Error{"pattern generator: the multibody ZMP correction needs the lumped COM model"};
     if (!std::isfinite(p.multibody_horizon) || p.multibody_horizon < 2 * p.preview.model.period ||
         p.multibody_horizon > p.preview.horizon)
       return Error{"pattern generator: multibody_horizon must be within [2 T, the preview horizon]"};
+  }
+  if (links || correcting) {  // both use the mass model with the arms and head as held
     for (const double a : p.upper_body)
       if (!std::isfinite(a)) return Error{"pattern generator: upper_body angles must be finite"};
     if (!(p.body.total_mass() > 0)) return Error{"pattern generator: the body mass model has no mass"};
@@ -72,7 +70,6 @@ Result<WalkingPatternGenerator> WalkingPatternGenerator::create(const PatternGen
   if (!preview) return Error{preview.error()};
   // The preview needs p_ref up to N*T ahead (the multibody correction's roll-ahead another
   // multibody_horizon); keep one more step period planned than that.
-  const bool correcting = p.zmp_correction == PatternGeneratorParams::ZmpCorrection::Multibody;
   p.planner.plan_ahead = std::max(p.planner.plan_ahead, p.preview.horizon + (correcting ? p.multibody_horizon : 0.0) +
                                                             2 * p.planner.timing.period());
   auto planner = FootstepPlanner::create(p.planner);
