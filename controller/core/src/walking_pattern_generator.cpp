@@ -14,6 +14,19 @@ Eigen::Isometry3d foot_pose(const FootState& f) {
   return T;
 }
 
+// The torso's heading: midway between the feet's.
+double torso_yaw(const FootState& left, const FootState& right) {
+  return wrap_angle(left.yaw + wrap_angle(right.yaw - left.yaw) / 2);
+}
+
+// Servo angles of the whole body: the arms and head at `upper_body`, the legs at l, r (IK convention).
+ServoAngles body_angles(const ServoAngles& upper_body, const LegAngles& l, const LegAngles& r) {
+  ServoAngles q = upper_body;
+  const auto legs = to_servo_angles(l, r);
+  for (std::size_t k = 0; k < legs.size(); ++k) q[6 + k] = legs[k];
+  return q;
+}
+
 std::string fmt(const char* f, double a, double b = 0, double c = 0) {
   char buf[160];
   std::snprintf(buf, sizeof buf, f, a, b, c);
@@ -178,14 +191,18 @@ bool WalkingPatternGenerator::landing_reachable(const StepRetarget& r) const {
   return true;
 }
 
+void WalkingPatternGenerator::solve_legs(const Eigen::Isometry3d& torso, const FootState& left, const FootState& right,
+                                         IkResult& l, IkResult& r) const {
+  const Eigen::Isometry3d inv = torso.inverse();
+  l = leg_inverse_kinematics(Foot::Left, inv * foot_pose(left), params_.leg, &limits_);
+  r = leg_inverse_kinematics(Foot::Right, inv * foot_pose(right), params_.leg, &limits_);
+}
+
 double WalkingPatternGenerator::place_torso(const Eigen::Vector2d& com_xy, double yaw, const FootState& left,
                                             const FootState& right, Eigen::Isometry3d& torso, IkResult& l, IkResult& r) {
-  const Eigen::Isometry3d left_pose = foot_pose(left), right_pose = foot_pose(right);
   auto solve = [&](const Eigen::Vector2d& shift) {
     torso = torso_pose(com_xy + shift, yaw);
-    const Eigen::Isometry3d inv = torso.inverse();
-    l = leg_inverse_kinematics(Foot::Left, inv * left_pose, params_.leg, &limits_);
-    r = leg_inverse_kinematics(Foot::Right, inv * right_pose, params_.leg, &limits_);
+    solve_legs(torso, left, right, l, r);
   };
   if (params_.com_model == PatternGeneratorParams::ComModel::Lumped) {
     solve(Eigen::Vector2d::Zero());
@@ -194,10 +211,7 @@ double WalkingPatternGenerator::place_torso(const Eigen::Vector2d& com_xy, doubl
   // Fixed-point iteration on the torso's horizontal shift: the whole-body COM moves ~0.7 m per metre
   // of torso, so each step removes ~70 % of the error; warm-started from the last tick's shift.
   auto com_error = [&]() -> Eigen::Vector2d {
-    ServoAngles q = params_.upper_body;
-    const auto legs = to_servo_angles(l.q, r.q);
-    for (int k = 0; k < 12; ++k) q[6 + k] = legs[k];
-    return com_xy - (torso * body_com(params_.body, q)).head<2>();
+    return com_xy - (torso * body_com(params_.body, body_angles(params_.upper_body, l.q, r.q))).head<2>();
   };
   solve(torso_shift_);
   for (int i = 0; i < params_.com_iterations && l.ok() && r.ok(); ++i) {
@@ -234,18 +248,13 @@ void WalkingPatternGenerator::multibody_correction_reference(double t, const Pre
     const GaitSample g = planner_.sample(t + static_cast<double>(j) * T, &hint);
     FootState left, right;
     feet_at(g, left, right);
-    const double yaw = wrap_angle(left.yaw + wrap_angle(right.yaw - left.yaw) / 2);
-    const Eigen::Isometry3d torso = torso_pose(com, yaw);
-    const Eigen::Isometry3d inv = torso.inverse();
-    const IkResult l = leg_inverse_kinematics(Foot::Left, inv * foot_pose(left), params_.leg, &limits_);
-    const IkResult r = leg_inverse_kinematics(Foot::Right, inv * foot_pose(right), params_.leg, &limits_);
+    const Eigen::Isometry3d torso = torso_pose(com, torso_yaw(left, right));
+    IkResult l, r;
+    solve_legs(torso, left, right, l, r);
     if (l.ok()) last_l = l.q;  // an unreachable pose ahead holds the legs, as tick() does
     if (r.ok()) last_r = r.q;
-    ServoAngles q = params_.upper_body;
-    const auto legs = to_servo_angles(last_l, last_r);
-    for (std::size_t k = 0; k < legs.size(); ++k) q[6 + k] = legs[k];
     BodyMassPoints& p = ahead_points_[j];
-    p = body_mass_points(params_.body, q);
+    p = body_mass_points(params_.body, body_angles(params_.upper_body, last_l, last_r));
     for (Eigen::Vector3d& v : p) v = torso * v;
   }
   const double g = params_.preview.model.gravity;
@@ -297,8 +306,7 @@ TickOutput WalkingPatternGenerator::tick(const TickInput& in) {
   out.phase = g.phase;
   out.support = g.to;
   feet_at(g, out.left_foot, out.right_foot);
-  const double yaw =
-      wrap_angle(out.left_foot.yaw + wrap_angle(out.right_foot.yaw - out.left_foot.yaw) / 2);
+  const double yaw = torso_yaw(out.left_foot, out.right_foot);
   IkResult l, r;
   out.com_model_residual = place_torso({x(0), y(0)}, yaw, out.left_foot, out.right_foot, out.torso, l, r);
   out.ik_left = l.status;

@@ -149,6 +149,9 @@ class WalkingPatternGenerator {
                      Eigen::Isometry3d& torso, IkResult& l, IkResult& r);
   // A retarget's landing is reachable by its leg (IK) from the torso now and above the stance foot.
   bool landing_reachable(const StepRetarget& r) const;
+  // Both legs' IK for the feet seen from `torso`.
+  void solve_legs(const Eigen::Isometry3d& torso, const FootState& left, const FootState& right, IkResult& l,
+                  IkResult& r) const;
   // Both feet of a plan sample: grounded, or the swing foot along its trajectory.
   void feet_at(const GaitSample& g, FootState& left, FootState& right) const;
   // ZmpCorrection::Multibody: fills correction_ref_x_/y_ with p_ref - multibody ZMP along the plan rolled
