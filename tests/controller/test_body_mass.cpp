@@ -64,26 +64,30 @@ ServoAngles some_pose() {
   return q;
 }
 
-BodyMassPoints in_world(const BodyMassPoints& torso_frame, const Eigen::Isometry3d& torso) {
-  BodyMassPoints w;
-  for (std::size_t i = 0; i < w.size(); ++i) w[i] = torso * torso_frame[i];
-  return w;
-}
-
 TEST(BodyMass, MassPointsWeighToTheWholeBodyCom) {
   const BodyMassModel m;
   const BodyMassPoints p = body_mass_points(m, some_pose());
+  // Summed here with the masses as the model states them, not through body_point_mass.
   Eigen::Vector3d moment = m.torso_mass * p[0];
   for (int i = 0; i < kBodyServos; ++i) moment += m.links[static_cast<std::size_t>(i)].mass * p[static_cast<std::size_t>(i) + 1];
   EXPECT_LT((moment / m.total_mass() - body_com(m, some_pose())).norm(), 1e-15);
   EXPECT_EQ(p[0], m.torso_com);  // the torso does not move in its own frame
+  // In the world, every point moves with the torso.
+  const Eigen::Isometry3d torso = Eigen::Translation3d(0.1, 0.2, 0.3) * Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ());
+  const BodyMassPoints w = body_mass_points(m, some_pose(), torso);
+  for (std::size_t i = 0; i < p.size(); ++i) EXPECT_LT((w[i] - torso * p[i]).norm(), 1e-15) << i;
+  // with_legs: the arms and head from one pose, the legs from another.
+  std::array<double, 12> legs{};
+  for (std::size_t k = 0; k < legs.size(); ++k) legs[k] = 0.01 * static_cast<double>(k + 1);
+  const ServoAngles q = with_legs(some_pose(), legs);
+  for (std::size_t i = 0; i < q.size(); ++i) EXPECT_EQ(q[i], i >= 6 && i < 18 ? legs[i - 6] : some_pose()[i]) << i;
 }
 
 // Cross-checks of the multibody ZMP against the two cases with a known answer.
 TEST(BodyMass, MultibodyZmpAtRestIsTheComsGroundProjection) {
   const BodyMassModel m;
   const Eigen::Isometry3d torso = Eigen::Translation3d(0.3, -0.2, 0.32) * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ());
-  const BodyMassPoints p = in_world(body_mass_points(m, some_pose()), torso);
+  const BodyMassPoints p = body_mass_points(m, some_pose(), torso);
   const Eigen::Vector3d com = torso * body_com(m, some_pose());
   const Eigen::Vector2d zmp = multibody_zmp(m, p, p, p, 0.01);
   EXPECT_LT((zmp - com.head<2>()).norm(), 1e-12);
@@ -96,7 +100,7 @@ TEST(BodyMass, MultibodyZmpOfABodyAcceleratingAsOneIsTheCartTableZmp) {
   const double T = 0.01;
   const Eigen::Vector3d v(0.12, -0.05, 0), a(1.3, -0.9, 0);  // horizontal: the cart-table's case
   const Eigen::Isometry3d torso(Eigen::Translation3d(0.0, 0.0, 0.323));
-  const BodyMassPoints rest = in_world(body_mass_points(m, some_pose()), torso);
+  const BodyMassPoints rest = body_mass_points(m, some_pose(), torso);
   auto at = [&](double t) {
     BodyMassPoints p = rest;
     for (auto& x : p) x += v * t + 0.5 * a * t * t;

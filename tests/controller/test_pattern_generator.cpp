@@ -219,9 +219,7 @@ TEST(PatternGeneratorComModel, LinksPutTheMassModelsComOnThePlanAndLumpedDoesNot
       in.command = cmd;
       const TickOutput o = g.tick(in);
       EXPECT_EQ(o.status, TickStatus::Ok) << "tick " << k;
-      ServoAngles q = p.upper_body;
-      for (int j = 0; j < 12; ++j) q[6 + j] = o.servo_angles[j];
-      const Eigen::Vector3d com = o.torso * body_com(p.body, q);
+      const Eigen::Vector3d com = o.torso * body_com(p.body, with_legs(p.upper_body, o.servo_angles));
       const double e = (com.head<2>() - o.com.head<2>()).norm();
       if (model == PatternGeneratorParams::ComModel::Links) EXPECT_NEAR(o.com_model_residual, e, 1e-12) << "tick " << k;
       if (k > 0) err = std::max(err, e);  // tick 0 starts the iteration from the lumped placement
@@ -277,9 +275,8 @@ TEST(PatternGeneratorZmpCorrection, StandingStillTheCorrectionSettlesToAConstant
     if (k == 300) first = shift;
     if (k > 300) EXPECT_LT((shift - first).norm(), 1e-6) << "tick " << k;
     if (k == 399) {
-      ServoAngles q = plain.upper_body;
-      for (int j = 0; j < 12; ++j) q[6 + j] = oa.servo_angles[j];
-      const Eigen::Vector2d off = oa.zmp_reference - (oa.torso * body_com(plain.body, q)).head<2>();
+      const Eigen::Vector2d off =
+          oa.zmp_reference - (oa.torso * body_com(plain.body, with_legs(plain.upper_body, oa.servo_angles))).head<2>();
       std::printf("standing: the mass model's COM is (%+.1f, %+.1f) mm from the reference, the correction (%+.1f, %+.1f) mm\n",
                   1e3 * off.x(), 1e3 * off.y(), 1e3 * shift.x(), 1e3 * shift.y());
       EXPECT_GT(off.norm(), 0.005);  // walk-ready arms: the plan's lumped COM is millimetres off

@@ -54,6 +54,12 @@ double BodyMassModel::total_mass() const {
   return m;
 }
 
+ServoAngles with_legs(const ServoAngles& upper_body, const std::array<double, 12>& leg_servo_angles) {
+  ServoAngles q = upper_body;
+  for (std::size_t k = 0; k < leg_servo_angles.size(); ++k) q[6 + k] = leg_servo_angles[k];
+  return q;
+}
+
 BodyMassPoints body_mass_points(const BodyMassModel& model, const ServoAngles& q) {
   // Each link's displacement from the zero pose, x -> R x + p: its parent's, then its own joint's
   // rotation about the joint's zero-pose anchor.
@@ -75,10 +81,16 @@ BodyMassPoints body_mass_points(const BodyMassModel& model, const ServoAngles& q
   return points;
 }
 
+BodyMassPoints body_mass_points(const BodyMassModel& model, const ServoAngles& q, const Eigen::Isometry3d& torso) {
+  BodyMassPoints points = body_mass_points(model, q);
+  for (Eigen::Vector3d& x : points) x = torso * x;
+  return points;
+}
+
 Eigen::Vector3d body_com(const BodyMassModel& model, const ServoAngles& q) {
   const BodyMassPoints points = body_mass_points(model, q);
-  Eigen::Vector3d moment = model.torso_mass * points[0];
-  for (int i = 0; i < kBodyServos; ++i) moment += model.links[static_cast<std::size_t>(i)].mass * points[static_cast<std::size_t>(i) + 1];
+  Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < points.size(); ++i) moment += body_point_mass(model, i) * points[i];
   return moment / model.total_mass();
 }
 
@@ -87,7 +99,7 @@ Eigen::Vector2d multibody_zmp(const BodyMassModel& model, const BodyMassPoints& 
   Eigen::Vector2d numerator = Eigen::Vector2d::Zero();
   double denominator = 0;
   for (std::size_t i = 0; i < now.size(); ++i) {
-    const double m = i == 0 ? model.torso_mass : model.links[i - 1].mass;
+    const double m = body_point_mass(model, i);
     const Eigen::Vector3d a = (after[i] - 2 * now[i] + before[i]) / (period * period);
     const double support = m * (a.z() + gravity);
     numerator += support * now[i].head<2>() - m * (now[i].z() - ground_z) * a.head<2>();

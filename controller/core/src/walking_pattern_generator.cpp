@@ -19,14 +19,6 @@ double torso_yaw(const FootState& left, const FootState& right) {
   return wrap_angle(left.yaw + wrap_angle(right.yaw - left.yaw) / 2);
 }
 
-// Servo angles of the whole body: the arms and head at `upper_body`, the legs at l, r (IK convention).
-ServoAngles body_angles(const ServoAngles& upper_body, const LegAngles& l, const LegAngles& r) {
-  ServoAngles q = upper_body;
-  const auto legs = to_servo_angles(l, r);
-  for (std::size_t k = 0; k < legs.size(); ++k) q[6 + k] = legs[k];
-  return q;
-}
-
 std::string fmt(const char* f, double a, double b = 0, double c = 0) {
   char buf[160];
   std::snprintf(buf, sizeof buf, f, a, b, c);
@@ -94,18 +86,15 @@ Result<WalkingPatternGenerator> WalkingPatternGenerator::create(const PatternGen
   g.planner_ = std::move(*planner);
   g.limits_ = LegJointLimits::from_reference(p.limits);
   const std::size_t n = static_cast<std::size_t>(g.preview_.horizon_steps()) + 1;
+  // The multibody roll-ahead steps the plan M + 1 times, each step reading N + 1 references.
+  g.correction_steps_ = correcting ? static_cast<int>(std::lround(p.multibody_horizon / p.preview.model.period)) : 0;
+  const std::size_t ahead = correcting ? static_cast<std::size_t>(g.correction_steps_) + 1 : 0;
+  g.ref_x_.assign(n + ahead, 0.0);
+  g.ref_y_.assign(n + ahead, 0.0);
   if (correcting) {
-    // The roll-ahead steps the plan M + 1 times, each step reading N + 1 references.
-    g.correction_steps_ = static_cast<int>(std::lround(p.multibody_horizon / p.preview.model.period));
-    const std::size_t m = static_cast<std::size_t>(g.correction_steps_);
     g.correction_ref_x_.assign(n, 0.0);
     g.correction_ref_y_.assign(n, 0.0);
-    g.ahead_points_.resize(m + 2);
-    g.ref_x_.assign(n + m + 1, 0.0);
-    g.ref_y_.assign(n + m + 1, 0.0);
-  } else {
-    g.ref_x_.assign(n, 0.0);
-    g.ref_y_.assign(n, 0.0);
+    g.ahead_points_.resize(ahead + 1);
   }
 
   // Reach check around a COM at the origin (upright walk frame).
@@ -211,7 +200,7 @@ double WalkingPatternGenerator::place_torso(const Eigen::Vector2d& com_xy, doubl
   // Fixed-point iteration on the torso's horizontal shift: the whole-body COM moves ~0.7 m per metre
   // of torso, so each step removes ~70 % of the error; warm-started from the last tick's shift.
   auto com_error = [&]() -> Eigen::Vector2d {
-    return com_xy - (torso * body_com(params_.body, body_angles(params_.upper_body, l.q, r.q))).head<2>();
+    return com_xy - (torso * body_com(params_.body, with_legs(params_.upper_body, to_servo_angles(l.q, r.q)))).head<2>();
   };
   solve(torso_shift_);
   for (int i = 0; i < params_.com_iterations && l.ok() && r.ok(); ++i) {
@@ -241,7 +230,7 @@ void WalkingPatternGenerator::multibody_correction_reference(double t, const Pre
   LegAngles last_l = last_left_, last_r = last_right_;
   for (std::size_t j = 0; j < M + 2; ++j) {
     const Eigen::Vector2d com(ax.x(0), ay.x(0));
-    if (j + 1 < M + 2) {
+    if (j <= M) {  // the last pose needs no step after it
       preview_.step(ax, std::span<const double>(ref_x_).subspan(j, N1));
       preview_.step(ay, std::span<const double>(ref_y_).subspan(j, N1));
     }
@@ -253,9 +242,7 @@ void WalkingPatternGenerator::multibody_correction_reference(double t, const Pre
     solve_legs(torso, left, right, l, r);
     if (l.ok()) last_l = l.q;  // an unreachable pose ahead holds the legs, as tick() does
     if (r.ok()) last_r = r.q;
-    BodyMassPoints& p = ahead_points_[j];
-    p = body_mass_points(params_.body, body_angles(params_.upper_body, last_l, last_r));
-    for (Eigen::Vector3d& v : p) v = torso * v;
+    ahead_points_[j] = body_mass_points(params_.body, with_legs(params_.upper_body, to_servo_angles(last_l, last_r)), torso);
   }
   const double g = params_.preview.model.gravity;
   for (std::size_t j = 1; j <= M; ++j) {

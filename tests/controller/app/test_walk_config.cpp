@@ -319,11 +319,7 @@ TEST(WalkConfig, ThePlannedMotionsMultibodyZmpAgainstItsReference) {
     in.command.vx = 0.1;
     for (int k = 0; k < 900; ++k) {
       out.push_back(g.tick(in));
-      ServoAngles q = p.upper_body;
-      for (int j = 0; j < 12; ++j) q[6 + j] = out.back().servo_angles[j];
-      BodyMassPoints b = body_mass_points(p.body, q);
-      for (auto& x : b) x = out.back().torso * x;
-      points.push_back(b);
+      points.push_back(body_mass_points(p.body, with_legs(p.upper_body, out.back().servo_angles), out.back().torso));
     }
     Stats s;
     int n_ss = 0, n_ds = 0;

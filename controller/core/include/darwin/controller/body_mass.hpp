@@ -9,6 +9,7 @@
 // whole-body COM 6 mm behind the zero-arm pose's, and the hip-roll and ankle-pitch links (two MX-28s
 // each, 18 mm behind their axes) another 4 mm behind the lumped leg model's.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 
 namespace darwin::controller {
@@ -35,10 +36,18 @@ struct BodyMassModel {
   double total_mass() const;
 };
 
-// Each body's COM in the torso frame at the given servo angles: [0] the torso, [i] the link servo ID i
-// moves. Their masses are BodyMassModel::torso_mass and links[i - 1].mass.
+// The whole body's servo angles: the arms and head (IDs 1-6, 19, 20) from `upper_body`, the legs
+// (IDs 7-18, servo convention) from `leg_servo_angles`.
+ServoAngles with_legs(const ServoAngles& upper_body, const std::array<double, 12>& leg_servo_angles);
+
+// Each body's COM at the given servo angles, in the torso frame or, given the torso's pose, in the
+// world: [0] the torso, [i] the link servo ID i moves; body_point_mass(model, i) is its mass.
 using BodyMassPoints = std::array<Eigen::Vector3d, kBodyServos + 1>;
 BodyMassPoints body_mass_points(const BodyMassModel& model, const ServoAngles& servo_angles);
+BodyMassPoints body_mass_points(const BodyMassModel& model, const ServoAngles& servo_angles, const Eigen::Isometry3d& torso);
+inline double body_point_mass(const BodyMassModel& model, std::size_t i) {
+  return i == 0 ? model.torso_mass : model.links[i - 1].mass;
+}
 
 // Whole-body COM in the torso frame at the given servo angles.
 Eigen::Vector3d body_com(const BodyMassModel& model, const ServoAngles& servo_angles);
