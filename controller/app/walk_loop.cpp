@@ -144,8 +144,10 @@ std::vector<std::string> WalkLoop::log_columns() {
   // Recovery steps (gyro+step, fuzzy+step; zeros otherwise): the high-passed capture-point error the
   // step adjuster sees, the offset it applies to the landing of step `step_target` (0: none), and
   // how many steps it has moved so far (nominal footsteps: foot_* minus that offset while it lands),
-  // and how many standing recoveries (a step out of standing) it has begun.
-  for (const char* c : {"cp_err_x", "cp_err_y", "step_offset_x", "step_offset_y", "step_target", "steps_adjusted", "step_outs"})
+  // how many standing recoveries (a step out of standing) it has begun, how much earlier (s) the
+  // target step lands than planned and how many steps have landed sooner.
+  for (const char* c : {"cp_err_x", "cp_err_y", "step_offset_x", "step_offset_y", "step_target", "steps_adjusted", "step_outs",
+                        "step_hasten", "steps_hastened"})
     columns.push_back(c);
   return columns;
 }
@@ -313,7 +315,8 @@ void WalkLoop::fill_row(double t, double t_run, const WalkCommand& command, cons
   row_.insert(row_.end(), {cp_est.x(), cp_est.y(), cp_ref.x(), cp_ref.y()});
   const StepAdjusterState& sa = adjuster_.state();
   row_.insert(row_.end(), {sa.error.x(), sa.error.y(), sa.offset.x(), sa.offset.y(), static_cast<double>(sa.target_index),
-                           static_cast<double>(sa.adjusted_steps), static_cast<double>(sa.step_outs)});
+                           static_cast<double>(sa.adjusted_steps), static_cast<double>(sa.step_outs), sa.hasten,
+                           static_cast<double>(sa.hastened_steps)});
   row_pending_ = true;
 }
 
@@ -418,6 +421,7 @@ WalkResult WalkLoop::run(io::Robot& robot, std::span<const WalkSegment> schedule
       const Eigen::Vector2d error(balance.err_x(0) + balance.err_x(1) / omega_, balance.err_y(0) + balance.err_y(1) / omega_);
       balance.input.retarget = adjuster_.update(t, error, generator_.planner().steps());
       balance.input.step_out = adjuster_.take_step_out();  // standing: step towards the push
+      balance.input.hasten = adjuster_.take_hasten();      // the foot in flight lands sooner
     }
     const TickOutput out = generator_.tick(balance.input);
     if (out.retarget_refused) adjuster_.refused();

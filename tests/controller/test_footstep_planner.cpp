@@ -278,6 +278,43 @@ TEST(FootstepPlanner, RetargetMovesALandingInFlightAndTheWalkGoesOnFromThere) {
   EXPECT_FALSE(pl.retarget(now, 999, moved));
 }
 
+TEST(FootstepPlanner, HastenLandsTheStepInFlightSoonerAndTheWalkGoesOnFromItsNewEnd) {
+  auto pl = make();
+  pl.update(0.0, {0.1, 0, 0, true});
+  const Footstep second = pl.steps()[1];
+  const double now = 0.5 * (second.t_liftoff + second.t_touchdown);
+  pl.update(now, {0.1, 0, 0, true});
+  const std::vector<Footstep> before = pl.steps();
+  const double sooner = second.t_touchdown - 0.05;
+  ASSERT_TRUE(pl.hasten(now, second.index, sooner));
+  const auto& after = pl.steps();
+  std::size_t k = 0;
+  while (after[k].index != second.index) ++k;
+  EXPECT_DOUBLE_EQ(after[k].t_touchdown, sooner);
+  EXPECT_NEAR(after[k].t_end, second.t_end - 0.05, 1e-12) << "the double support keeps its length";
+  EXPECT_NEAR(after[k].c.single_support, second.c.single_support - 0.05, 1e-12);
+  EXPECT_DOUBLE_EQ(after[k].to.x, second.to.x) << "where it lands stays";
+  // Every later step: the old plan 0.05 s earlier, same places.
+  for (std::size_t j = k + 1; j < std::min(after.size(), before.size()); ++j) {
+    EXPECT_DOUBLE_EQ(after[j].t_liftoff, after[j - 1].t_end) << j;
+    EXPECT_NEAR(after[j].t_liftoff, before[j].t_liftoff - 0.05, 1e-12) << j;
+    EXPECT_NEAR(after[j].t_touchdown, before[j].t_touchdown - 0.05, 1e-12) << j;
+    EXPECT_DOUBLE_EQ(after[j].to.x, before[j].to.x) << j;
+  }
+  // The phase at `now` is still the same single support, further along.
+  const GaitSample g = pl.sample(now);
+  EXPECT_EQ(g.phase, GaitPhase::SingleSupport);
+  EXPECT_NEAR(g.duration, second.c.single_support - 0.05, 1e-12);
+  // Refused: later than planned, at or before now, a landed or an unlifted step, an unknown one.
+  EXPECT_FALSE(pl.hasten(now, second.index, sooner + 0.01));
+  EXPECT_FALSE(pl.hasten(now, second.index, now));
+  EXPECT_FALSE(pl.hasten(now, second.index, std::nan("")));
+  EXPECT_FALSE(pl.hasten(sooner + 0.01, second.index, sooner + 0.005));
+  EXPECT_FALSE(pl.hasten(now, after[k + 1].index, after[k + 1].t_touchdown - 0.01)) << "not yet lifted off";
+  EXPECT_FALSE(pl.hasten(now, 999, now + 0.01));
+  EXPECT_DOUBLE_EQ(pl.steps()[k].t_touchdown, sooner) << "a refusal changes nothing";
+}
+
 TEST(FootstepPlanner, StepOutOfStandingTakesOneQuickStepClosesTheFeetAndStandsAgain) {
   auto pl = make();
   const FootstepPlannerParams& P = pl.params();

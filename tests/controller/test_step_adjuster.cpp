@@ -1,9 +1,11 @@
 // StepAdjuster (core/step_adjuster.hpp): nothing moves below the trigger (the plan stays bit for bit),
 // a push moves the landing in flight towards the capture-point error at a bounded rate and within the
 // limits, a steady offset is not a push, and a landing moved to the limits is reachable by the leg
-// IK while the pattern generator walks on.
+// IK while the pattern generator walks on; a push the landing cannot follow (towards the stance
+// side, or past the limits) lands the foot in flight sooner, a little per tick, without a jump.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "darwin/controller/step_adjuster.hpp"
@@ -88,6 +90,72 @@ TEST(StepAdjuster, APushMovesTheLandingInFlightAtABoundedRateWithinTheLimits) {
   ASSERT_TRUE(r2);
   EXPECT_EQ(r2->index, s2.index);
   EXPECT_NEAR((r2->to.y() - s2.to.y) * out2, -p.max_inward, 1e-9);
+}
+
+// Walks the planner into the second step's swing with zero error (the high-pass settles), returns now.
+double into_second_swing(FootstepPlanner& pl, StepAdjuster& adj) {
+  double now = 0;
+  for (; !in_flight(pl, now) || in_flight(pl, now)->index < 2; now += 0.01) {
+    pl.update(now, {0.1, 0, 0, true});
+    adj.update(now, {0, 0}, pl.steps());
+  }
+  return now;
+}
+
+TEST(StepAdjuster, APushTowardsTheStanceSideLandsTheFootInFlightSoonerWithinItsLimits) {
+  StepAdjusterParams p;
+  p.warmup = 0.5;
+  p.max_hasten = 0.1;
+  p.hasten_rate = 0.5;
+  p.min_single_support = 0.1;  // the planner's default single support is 0.25 s
+  auto adj = StepAdjuster::create(p);
+  auto pl = walking_planner();
+  double now = into_second_swing(pl, *adj);
+  const Footstep step = *in_flight(pl, now);
+  const double out = step.swing == Foot::Left ? 1.0 : -1.0;
+  // Towards the stance side: the swing foot may move only max_inward that way.
+  const Eigen::Vector2d error(0, -out * 0.12);
+  double last = step.t_touchdown;
+  int hastened = 0;
+  for (int k = 0; k < 100 && in_flight(pl, now) && in_flight(pl, now)->index == step.index; ++k, now += 0.01) {
+    pl.update(now, {0.1, 0, 0, true});
+    if (auto r = adj->update(now, error, pl.steps())) pl.retarget(now, r->index, r->to);
+    const auto h = adj->take_hasten();
+    EXPECT_FALSE(adj->take_hasten()) << "taken once";
+    if (!h) continue;
+    ASSERT_EQ(h->index, step.index);
+    EXPECT_LT(h->t_touchdown, last);
+    EXPECT_GE(h->t_touchdown, last - p.hasten_rate * p.period - 1e-12) << "a little per tick";
+    EXPECT_GE(h->t_touchdown, step.t_touchdown - p.max_hasten - 1e-12);
+    EXPECT_GE(h->t_touchdown - step.t_liftoff, p.min_single_support - 1e-12);
+    EXPECT_GT(h->t_touchdown - now, p.min_time_to_touchdown);
+    ASSERT_TRUE(pl.hasten(now, h->index, h->t_touchdown));
+    last = h->t_touchdown;
+    ++hastened;
+  }
+  EXPECT_GT(hastened, 5);
+  EXPECT_LT(last, step.t_touchdown - 0.05) << "landed sooner";
+  EXPECT_EQ(adj->state().hastened_steps, 1);
+  // Off (max_hasten 0, the default) and with the landing inside its limits: never.
+  for (double max_hasten : {0.0, 0.1}) {
+    StepAdjusterParams q = p;
+    q.max_hasten = max_hasten;
+    if (max_hasten > 0) q.gain = 0.5;  // 0.05 m of error asks for 0.025 m, inside max_outward
+    auto a2 = StepAdjuster::create(q);
+    auto pl2 = walking_planner();
+    double t = into_second_swing(pl2, *a2);
+    const Footstep s2 = *in_flight(pl2, t);
+    const double out2 = s2.swing == Foot::Left ? 1.0 : -1.0;
+    // Off: the same inward push; on: an outward push within max_outward.
+    const Eigen::Vector2d e2 = max_hasten == 0 ? Eigen::Vector2d(0, -out2 * 0.12) : Eigen::Vector2d(0, out2 * 0.05);
+    int moved = 0;
+    for (int k = 0; k < 20; ++k, t += 0.01) {
+      pl2.update(t, {0.1, 0, 0, true});
+      if (auto r = a2->update(t, e2, pl2.steps())) moved += pl2.retarget(t, r->index, r->to);
+      EXPECT_FALSE(a2->take_hasten()) << "max_hasten " << max_hasten;
+    }
+    EXPECT_GT(moved, 0) << "the push was seen (max_hasten " << max_hasten << ")";
+  }
 }
 
 TEST(StepAdjuster, NothingMovesDuringTheWarmupNorDoesTheLandingChaseAnErrorSwingingBack) {
@@ -178,6 +246,58 @@ TEST(StepAdjuster, ALandingMovedToTheLimitsIsReachableByTheLegs) {
 // capture point's side, and then moves that step's landing towards the error within the standing
 // limits (fore-aft too); the pattern generator takes the step, closes the feet and stands again
 // with IK holding all along. Below the trigger, or with step_out off, nothing moves.
+// A touch-down brought forward a little per tick (what the adjuster asks): the pattern generator
+// lands the foot sooner, its swing foot moves on without a jump, and the legs stay solvable.
+TEST(StepAdjuster, AHastenedLandingKeepsTheSwingFootContinuousAndTheLegsSolvable) {
+  PatternGeneratorParams gp;
+  gp.planner.timing.single_support = 0.4;  // darwin-walk's timing
+  gp.planner.timing.double_support = 0.1;
+  gp.swing.lift_height = 0.02;
+  auto nominal = WalkingPatternGenerator::create(gp);
+  auto hastened = WalkingPatternGenerator::create(gp);
+  ASSERT_TRUE(nominal && hastened);
+  nominal->reset();
+  hastened->reset();
+  const double T = nominal->period(), rate = 0.5, max_hasten = 0.1;
+  int target = 0;
+  double nominal_touchdown = 0, landed_nominal = -1, landed_hastened = -1;
+  double max_jump_nominal = 0, max_jump_hastened = 0;
+  Eigen::Vector3d last_n = Eigen::Vector3d::Zero(), last_h = Eigen::Vector3d::Zero();
+  int asked = 0, applied = 0;
+  for (int k = 0; k < 250; ++k) {
+    const double now = k * T;
+    TickInput in;
+    in.command = {0.1, 0, 0, true};
+    TickInput in_h = in;
+    for (const auto& s : hastened->planner().steps())
+      if (s.index == 2 && s.t_liftoff <= now && now < s.t_touchdown) {
+        if (target == 0) target = s.swing == Foot::Left ? 1 : 2, nominal_touchdown = s.t_touchdown;
+        const double want = std::max({nominal_touchdown - max_hasten, s.t_touchdown - rate * T, now + 2 * T});
+        if (want < s.t_touchdown) in_h.hasten = StepHasten{s.index, want}, ++asked;
+      }
+    const TickOutput a = nominal->tick(in), b = hastened->tick(in_h);
+    ASSERT_EQ(a.status, TickStatus::Ok) << k;
+    ASSERT_EQ(b.status, TickStatus::Ok) << k << ": " << to_string(b.status);
+    applied += b.hastened;
+    if (target == 0) continue;
+    const Eigen::Vector3d pn = (target == 1 ? a.left_foot : a.right_foot).position;
+    const Eigen::Vector3d ph = (target == 1 ? b.left_foot : b.right_foot).position;
+    if (last_n.squaredNorm() > 0) {
+      max_jump_nominal = std::max(max_jump_nominal, (pn - last_n).norm());
+      max_jump_hastened = std::max(max_jump_hastened, (ph - last_h).norm());
+    }
+    last_n = pn, last_h = ph;
+    if (landed_nominal < 0 && a.phase == GaitPhase::DoubleSupport) landed_nominal = now;
+    if (landed_hastened < 0 && b.phase == GaitPhase::DoubleSupport) landed_hastened = now;
+  }
+  ASSERT_NE(target, 0);
+  EXPECT_GT(asked, 10);
+  EXPECT_EQ(applied, asked) << "every request in flight was applied";
+  EXPECT_NEAR(landed_nominal - landed_hastened, max_hasten, T + 1e-9) << "landed max_hasten sooner";
+  EXPECT_GT(max_jump_nominal, 0.001);
+  EXPECT_LT(max_jump_hastened, 2.0 * max_jump_nominal) << "no jump: " << max_jump_hastened << " m in a tick";
+}
+
 TEST(StepAdjuster, StandingPastTheTriggerStepsOutWithTheFootOnThePushSideAndStandsAgain) {
   PatternGeneratorParams gp;
   gp.planner.timing.single_support = 0.4;

@@ -212,6 +212,20 @@ bool FootstepPlanner::retarget(double now, int index, const Eigen::Vector2d& to)
   return true;
 }
 
+bool FootstepPlanner::hasten(double now, int index, double t_touchdown) {
+  const auto it = std::find_if(steps_.begin(), steps_.end(), [index](const Footstep& s) { return s.index == index; });
+  if (it == steps_.end() || now < it->t_liftoff || now >= it->t_touchdown) return false;
+  if (!std::isfinite(t_touchdown) || t_touchdown <= now || t_touchdown >= it->t_touchdown) return false;
+  const double shift = t_touchdown - it->t_touchdown;  // < 0
+  it->t_touchdown = t_touchdown;
+  it->t_end += shift;
+  it->c.single_support = it->t_touchdown - it->t_liftoff;
+  // The rest of the walk goes on from the earlier landing, with the command's timing.
+  steps_.erase(it + 1, steps_.end());
+  extend(now);
+  return true;
+}
+
 bool FootstepPlanner::step_out(double now, Foot swing, double shift_duration) {
   if (command_.walk || !(shift_duration > 0) || !std::isfinite(shift_duration)) return false;
   if (sample(now).phase != GaitPhase::Standing) return false;

@@ -21,6 +21,10 @@ std::string validate(const StepAdjusterParams& p) {
   if (!(p.step_out_rearm >= 0 && p.step_out_rearm <= 10.0)) return "step_adjust.step_out_rearm must be in [0, 10] s";
   if (!(p.recovery_hold >= 0 && p.recovery_hold <= 10.0)) return "step_adjust.recovery_hold must be in [0, 10] s";
   if (!(p.supervisor_share >= 0 && p.supervisor_share <= 1.0)) return "step_adjust.supervisor_share must be in [0, 1]";
+  if (!(p.max_hasten >= 0 && p.max_hasten <= 0.3)) return "step_adjust.max_hasten must be in [0, 0.3] s";
+  if (!(p.hasten_rate > 0 && p.hasten_rate <= 5)) return "step_adjust.hasten_rate must be in (0, 5] s/s";
+  if (!(p.hasten_trigger >= 0 && p.hasten_trigger <= 0.1)) return "step_adjust.hasten_trigger must be in [0, 0.1] m";
+  if (!(p.min_single_support > 0 && p.min_single_support <= 2)) return "step_adjust.min_single_support must be in (0, 2] s";
   if (!(p.standing_max_forward >= 0 && p.standing_max_backward >= 0) || p.standing_max_forward > 0.08 ||
       p.standing_max_backward > 0.08)
     return "step_adjust.standing_max_*: must be within [0, 0.08] m (the DARwIn-OP leg's reach)";
@@ -40,6 +44,8 @@ void StepAdjuster::reset() {
   peak_.setZero();
   started_at_ = 0;
   step_out_.reset();
+  hasten_.reset();
+  nominal_touchdown_ = 0;
   stepping_out_ = false;
   recovery_ended_ = -1e9;
   rearm_pending_ = false;
@@ -53,6 +59,12 @@ bool StepAdjuster::recovering(double now) const {
 std::optional<StepOut> StepAdjuster::take_step_out() {
   auto r = step_out_;
   step_out_.reset();
+  return r;
+}
+
+std::optional<StepHasten> StepAdjuster::take_hasten() {
+  auto r = hasten_;
+  hasten_.reset();
   return r;
 }
 
@@ -72,6 +84,7 @@ Eigen::Vector2d StepAdjuster::limit(const Eigen::Vector2d& offset, Foot swing, d
 
 std::optional<StepRetarget> StepAdjuster::update(double now, const Eigen::Vector2d& capture_error,
                                                  const std::vector<Footstep>& steps) {
+  hasten_.reset();
   const double a = std::min(1.0, params_.period / params_.high_pass_time);
   if (!started_) slow_ = capture_error, started_ = true, started_at_ = now;
   slow_ += a * (capture_error - slow_);
@@ -90,6 +103,7 @@ std::optional<StepRetarget> StepAdjuster::update(double now, const Eigen::Vector
   if (state_.target_index != 0 && (!target || target->index != state_.target_index)) {
     state_.target_index = 0;
     state_.offset.setZero();
+    state_.hasten = 0;
     stepping_out_ = false;
     active_ = armed && state_.error.norm() > params_.trigger;
   }
@@ -117,6 +131,8 @@ std::optional<StepRetarget> StepAdjuster::update(double now, const Eigen::Vector
     state_.target_index = target->index;
     stepping_out_ = stepping_out_ && target->first;
     nominal_ = {target->to.x, target->to.y};
+    nominal_touchdown_ = target->t_touchdown;
+    state_.hasten = 0;
     state_.offset.setZero();
     applied_.setZero();
     peak_.setZero();
@@ -125,7 +141,21 @@ std::optional<StepRetarget> StepAdjuster::update(double now, const Eigen::Vector
   // The peak in the direction the push first showed: a swing back does not reverse the landing.
   if (state_.error.norm() > peak_.norm() && (peak_.squaredNorm() == 0 || state_.error.dot(peak_) > 0)) peak_ = state_.error;
   // Towards gain * the peak error, at most max_rate * period per tick.
-  const Eigen::Vector2d want = limit(params_.gain * peak_, target->swing, target->stance.yaw, stepping_out_);
+  const Eigen::Vector2d asked = params_.gain * peak_;
+  const Eigen::Vector2d want = limit(asked, target->swing, target->stance.yaw, stepping_out_);
+  // The push asks for more than this foot can give: land it sooner, so the other foot steps next.
+  if (params_.max_hasten > 0 && now >= target->t_liftoff && !stepping_out_ &&
+      (asked - want).norm() > params_.hasten_trigger) {
+    const double earliest = std::max({nominal_touchdown_ - params_.max_hasten,
+                                      target->t_liftoff + params_.min_single_support,
+                                      now + params_.min_time_to_touchdown + params_.period});
+    const double t_touchdown = std::max(earliest, target->t_touchdown - params_.hasten_rate * params_.period);
+    if (t_touchdown < target->t_touchdown) {
+      if (state_.hasten == 0) ++state_.hastened_steps;
+      hasten_ = StepHasten{target->index, t_touchdown};
+      state_.hasten = nominal_touchdown_ - t_touchdown;
+    }
+  }
   Eigen::Vector2d step = want - state_.offset;
   const double max_step = params_.max_rate * params_.period;
   if (step.norm() > max_step) step *= max_step / step.norm();

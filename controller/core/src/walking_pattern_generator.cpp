@@ -268,6 +268,7 @@ TickOutput WalkingPatternGenerator::tick(const TickInput& in) {
     if (landing_reachable(*in.retarget)) planner_.retarget(t, in.retarget->index, in.retarget->to);
     else out.retarget_refused = true;
   }
+  if (in.hasten) out.hastened = planner_.hasten(t, in.hasten->index, in.hasten->t_touchdown);
   const bool covered = sample_zmp_reference(planner_, params_.zmp, t, T, ref_x_, ref_y_);
 
   const bool correcting = params_.zmp_correction == PatternGeneratorParams::ZmpCorrection::Multibody;

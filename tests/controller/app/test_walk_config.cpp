@@ -128,6 +128,10 @@ std::vector<std::pair<std::string, double>> flatten(const WalkConfig& c) {
   add("step_adjust.step_out_rearm", sa.step_out_rearm);
   add("step_adjust.recovery_hold", sa.recovery_hold);
   add("step_adjust.supervisor_share", sa.supervisor_share);
+  add("step_adjust.max_hasten", sa.max_hasten);
+  add("step_adjust.hasten_rate", sa.hasten_rate);
+  add("step_adjust.hasten_trigger", sa.hasten_trigger);
+  add("step_adjust.min_single_support", sa.min_single_support);
   add("swing_feedback.tilt", c.swing_feedback.tilt);
   add("buttons.mode_bit", c.buttons.mode_bit);
   add("buttons.start_bit", c.buttons.start_bit);
@@ -252,6 +256,12 @@ TEST(WalkConfig, LandingKeysAreReadAndChecked) {
   EXPECT_NE(refused("swing_feedback: {placement: 1.5}\n").find("swing_feedback"), std::string::npos);
   EXPECT_NE(refused("swing_feedback: {leveling: -0.1}\n").find("swing_feedback"), std::string::npos);
   EXPECT_NE(refused("swing_feedback: {lift: 1}\n").find("'swing_feedback.lift': unknown key"), std::string::npos);
+  EXPECT_NE(refused("step_adjust: {max_hasten: 0.5}\n").find("'step_adjust.max_hasten'"), std::string::npos);
+  EXPECT_NE(refused("step_adjust: {hasten_rate: 0}\n").find("'step_adjust.hasten_rate'"), std::string::npos);
+  EXPECT_NE(refused("step_adjust: {min_single_support: -1}\n").find("'step_adjust.min_single_support'"), std::string::npos);
+  // (0, 1]: the reader itself refuses 0 and takes 1.
+  EXPECT_NE(refused("step_adjust: {step_out_shift: 0}\n").find("'step_adjust.step_out_shift'"), std::string::npos);
+  EXPECT_EQ(refused("step_adjust: {step_out_shift: 1.0}\n"), "");
   EXPECT_NE(refused("compliance: {velocity_gain: 3}\n").find("velocity_gain"), std::string::npos);
   EXPECT_NE(refused("compliance: {no_load_speed: 0}\n").find("'compliance.no_load_speed': must be > 0"), std::string::npos);
 }

@@ -142,6 +142,13 @@ class FootstepPlanner {
   // step or it has landed.
   bool retarget(double now, int index, const Eigen::Vector2d& to);
 
+  // Lands step `index`, in flight at `now`, at `t_touchdown` instead (earlier, after `now`): its single
+  // support ends sooner, the double support that follows keeps its length, and every later step is
+  // re-planned from its new end. The swing foot, sampled by its phase's elapsed / duration, jumps
+  // unless the caller moves the touch-down a little per tick. false (nothing changed) when the step is
+  // not in flight or `t_touchdown` is not between `now` and its present touch-down.
+  bool hasten(double now, int index, double t_touchdown);
+
   // Standing push recovery: from standing (no walk commanded, the plan at rest at `now`), one step
   // of `swing` after an initial shift of `shift_duration` (shorter than a walk's, to lift the foot
   // in time), landing where the feet stand (retarget() moves it), then the closing step of the

@@ -58,6 +58,15 @@ struct StepAdjusterParams {
   double recovery_hold = 0.6;       // s
   // The share of the supervisory term u_s (fuzzy+step) kept while recovering(): the walk loop's.
   double supervisor_share = 1.0;
+  // Shorter single support: while the foot in flight is the target and the landing the push asks
+  // for lies more than hasten_trigger beyond what the limits allow (outward past max_outward, or
+  // towards the stance side, where the feet would collide), its touch-down comes earlier by
+  // hasten_rate s per s, by at most max_hasten and never below min_single_support, so that the next
+  // step (the other foot, which can step that way) comes sooner. max_hasten 0 disables it.
+  double max_hasten = 0.0;          // s
+  double hasten_rate = 0.5;         // s of touch-down per s
+  double hasten_trigger = 0.01;     // m
+  double min_single_support = 0.25; // s
 };
 std::string validate(const StepAdjusterParams& p);
 
@@ -67,6 +76,8 @@ struct StepAdjusterState {
   int target_index = 0;                                // step being moved (0: none)
   int adjusted_steps = 0;                              // steps moved since reset()
   int step_outs = 0;                                   // standing recoveries begun since reset()
+  double hasten = 0;                                   // s the target step's touch-down came earlier
+  int hastened_steps = 0;                              // steps landed sooner since reset()
 };
 
 
@@ -84,6 +95,8 @@ class StepAdjuster {
   void refused();
   // The standing recovery update() asked for, once: the caller passes it to the pattern generator.
   std::optional<StepOut> take_step_out();
+  // The earlier touch-down update() asked for this period, once (max_hasten > 0 only).
+  std::optional<StepHasten> take_hasten();
   // A recovery is under way at `now` (the time of the last update()).
   bool recovering(double now) const;
   const StepAdjusterState& state() const { return state_; }
@@ -103,6 +116,8 @@ class StepAdjuster {
   Eigen::Vector2d applied_ = Eigen::Vector2d::Zero();  // the offset before the last retarget
   double started_at_ = 0;
   std::optional<StepOut> step_out_;  // asked for, not yet taken
+  std::optional<StepHasten> hasten_;  // asked for this period, not yet taken
+  double nominal_touchdown_ = 0;      // the target step's touch-down as planned
   bool stepping_out_ = false;        // the target is a standing recovery's step
   double recovery_ended_ = -1e9;     // when the last standing recovery's steps were over
   bool rearm_pending_ = false;         // a step out was asked for and its end not yet noted

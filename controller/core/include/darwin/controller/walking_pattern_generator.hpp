@@ -83,11 +83,18 @@ struct StepOut {
   double shift_duration = 0.1;  // s
 };
 
+// Land the step in flight sooner (FootstepPlanner::hasten), before the tick samples the plan.
+struct StepHasten {
+  int index = 0;
+  double t_touchdown = 0;  // s, the new touch-down time
+};
+
 struct TickInput {
   WalkCommand command;
   ZeroedVector2d u_s;  // supervisory term (x, y), enters eq. 11 as u = ... - u_s (COM jerk, m/s^3)
   std::optional<StepOut> step_out;
   std::optional<StepRetarget> retarget;
+  std::optional<StepHasten> hasten;
 };
 
 enum class TickStatus { Ok, IkFailed, PlanTooShort };
@@ -100,6 +107,7 @@ struct TickOutput {
   CommandStatus command_status;
   bool retarget_refused = false;         // TickInput::retarget was not applied: its landing is out of the leg's reach
   bool stepped_out = false;              // TickInput::step_out began a recovery step (false: not standing)
+  bool hastened = false;                 // TickInput::hasten moved the touch-down (false: refused)
 
   std::int64_t tick = 0;
   double time = 0;                       // tick * T
