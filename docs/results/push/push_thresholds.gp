@@ -14,15 +14,15 @@ $d0_1 << EOD
 1 1.39018996
 2 1.28841875
 3 1.53849809
-4 1.70262802
+4 2.25
 5 1.70262802
-6 1.5
+6 1.53849809
 7 1.53849809
 8 2.03310451
 EOD
 $d0_2 << EOD
 0 2.08528494
-1 1.32148653
+1 1.28841875
 2 1.35540301
 3 1.46246525
 4 1.70262802
@@ -55,13 +55,13 @@ $d1_0 << EOD
 EOD
 $d1_1 << EOD
 0 1.98222979
-1 1.83711731
+1 1.93262813
 2 1.70262802
 3 1.53849809
 4 1.53849809
 5 1.28841875
 6 1.46246525
-7 1.70262802
+7 2.25
 8 1.28841875
 EOD
 $d1_2 << EOD
@@ -175,7 +175,7 @@ $d3_3 << EOD
 8 1
 EOD
 set terminal pngcairo size 1200,900 font "sans,10"
-set output "docs/results/push/push_thresholds.png"
+set output "/root/exp/s5/push-full/push_thresholds.png"
 set grid
 set key top left
 set multiplot layout 2,2 title "Largest push survived (0.1 s at the trunk, walking 0.1,0,0 m/s,m/s,rad/s; bisection to 5 %)"
