@@ -99,6 +99,9 @@ balance:
   swing_hip_roll: [0.0, 0.0]
   max_offset_deg: 8.6   # clamp per joint
   stance_only: false    # true: roll terms weighted by each foot's load share
+  # The joint feedback above in the fuzzy and lqr modes too (the supervisor on top of the
+  # stabiliser); preview never has it, the gyro modes always.
+  joint_feedback_everywhere: false
 
 # Supervisory fuzzy controller (paper eq. 12; core/fuzzy_supervisor.hpp), balance.mode fuzzy / lqr.
 # Inputs: trunk acceleration a_x, a_y (m/s^2, walk frame, gravity removed); per axis the COM error

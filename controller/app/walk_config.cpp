@@ -188,7 +188,8 @@ void read(const yaml::Reader& r, const YAML::Node& root, WalkConfig& c) {
                         {"ankle_pitch", pair(b.ankle_pitch)},
                         {"swing_hip_roll", pair(b.swing_hip_roll)},
                         {"max_offset_deg", deg(b.max_offset)},
-                        {"stance_only", flag(b.stance_only)}});
+                        {"stance_only", flag(b.stance_only)},
+                        {"joint_feedback_everywhere", flag(c.balance_joint_feedback_everywhere)}});
      }},
     {"fuzzy", [&](const YAML::Node& n, const std::string& k) {
        auto& f = c.fuzzy;

@@ -62,7 +62,10 @@ struct WalkConfig {
   // Swing foot re-targeted from the measured legs (core/swing_feedback.hpp).
   SwingFeedbackParams swing_feedback{1.0, 1.0, 0.0};
   BalanceMode balance_mode = BalanceMode::Gyro;  // balance.mode; --balance overrides it
-  BalanceParams balance;            // IMU tilt/rate feedback on the leg goals (core/balance.hpp), gyro mode only
+  BalanceParams balance;            // IMU tilt/rate feedback on the leg goals (core/balance.hpp), gyro modes
+  // balance.joint_feedback_everywhere: the fuzzy and lqr modes add that joint feedback too (the
+  // supervisor on top of the stabiliser); preview never has it.
+  bool balance_joint_feedback_everywhere = false;
   StepAdjusterParams step_adjust;   // recovery steps (core/step_adjuster.hpp), modes gyro+step and fuzzy+step
   // Supervisory fuzzy controller (core/fuzzy_supervisor.hpp); its model (T, z_c) follows `period`
   // and `com_height`. Used in balance modes fuzzy (the rule blend) and lqr (its crisp gain).

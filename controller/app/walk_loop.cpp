@@ -231,8 +231,10 @@ WalkLoop::BalanceTerms WalkLoop::balance_terms(const TickOutput& sent) {
 }
 
 std::array<double, io::kJoints> WalkLoop::pose_for(const TickOutput& out) const {
-  // The IMU joint feedback is the gyro mode only.
-  if (!uses_gyro(mode_)) return full_pose(config_, compliance_, out);
+  // The IMU joint feedback is the gyro modes' (and, with balance.joint_feedback_everywhere, every mode's
+  // but preview).
+  const bool joint_feedback = uses_gyro(mode_) || (config_.balance_joint_feedback_everywhere && mode_ != BalanceMode::Preview);
+  if (!joint_feedback) return full_pose(config_, compliance_, out);
   const io::RobotState& state = run_.state;
   TrunkAttitude attitude;
   if (trunk_.initialised() && state.imu_valid) {

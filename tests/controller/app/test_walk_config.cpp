@@ -70,6 +70,7 @@ std::vector<std::pair<std::string, double>> flatten(const WalkConfig& c) {
   add("balance.mode", static_cast<double>(c.balance_mode));
   add("balance.max_offset", b.max_offset);
   add("balance.stance_only", b.stance_only);
+  add("balance.joint_feedback_everywhere", c.balance_joint_feedback_everywhere);
   const auto& f = c.fuzzy;
   for (const auto& [name, m] : {std::pair{"x", f.x}, {"y", f.y}})
     for (int i = 0; i < 3; ++i) {

@@ -394,6 +394,37 @@ TEST(WalkLoop, ModeButtonChangesWhatTheLoopCommands) {
   EXPECT_LT(preview, 1e-6) << "after MODE (preview) it does not";
 }
 
+TEST(WalkLoop, JointFeedbackEverywhereAddsTheGyroFeedbackToTheSupervisorModesButNotToPreview) {
+  // Standing (no START), a rolling, pitching trunk: the legs move off the standing pose only where
+  // the IMU joint feedback is on (the supervisor modes' own u_s moves them a little too).
+  auto run = [](BalanceMode mode, bool everywhere) {
+    Fixture f;
+    f.config.balance_mode = mode;
+    f.config.balance_joint_feedback_everywhere = everywhere;
+    std::string error;
+    f.loop = WalkLoop::create(f.config, error);
+    EXPECT_TRUE(f.loop) << error;
+    const int s = f.startup_ticks;
+    f.robot.script = [&, s](int n, io::RobotState& state) {
+      state.cm730_valid = true;
+      state.buttons = 0;
+      if (n >= s + 10) state.angular_rate_rad_s = {0.3, 0.3, 0};
+      if (n == s + 60) f.stop = true;
+      return io::HwResult{};
+    };
+    const auto r = f.walk({forward(0.1, 60)}, true);
+    EXPECT_EQ(r.exit_code, kExitOk) << r.reason;
+    return max_leg_difference(f.robot.sent.back(), f.standing());
+  };
+  const double gyro = run(BalanceMode::Gyro, false);
+  for (BalanceMode m : {BalanceMode::Fuzzy, BalanceMode::Lqr}) {
+    const double alone = run(m, false), with = run(m, true);
+    EXPECT_GT(with - alone, 0.5 * gyro) << to_string(m) << " with it moves the legs like gyro (" << with << " against "
+                                        << alone << " rad, gyro " << gyro << ")";
+  }
+  EXPECT_LT(run(BalanceMode::Preview, true), 1e-6) << "preview never has it";
+}
+
 TEST(WalkLoop, FallShowsTheFaultOnTheHeadLed) {
   Fixture f;
   f.robot.script = [&](int n, io::RobotState& state) {
