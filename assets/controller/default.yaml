@@ -175,9 +175,9 @@ step_adjust:
   step_out_rearm: 1.0         # s without a step out after a recovery (the trunk's rebound is no push)
   recovery_hold: 0.6          # s a recovery lasts after the error was last past the trigger
   supervisor_share: 1.0       # fuzzy+step: the share of u_s kept while recovering
-  # Walking: when the push asks the foot in flight for more than the limits above allow (or for the
-  # stance side, where the feet would collide), land it up to max_hasten sooner (hasten_rate s per
-  # s, single support never below min_single_support), so that the other foot steps next.
+  # Walking: when the push asks the foot in flight for more than the limits above allow (outward,
+  # towards the stance side, or fore-aft, held at 0 above), land it up to max_hasten sooner
+  # (hasten_rate s per s, single support never below min_single_support): the other foot steps next.
   max_hasten: 0.0             # s; 0: off
   hasten_rate: 0.5            # s/s
   hasten_trigger: 0.01        # m beyond the limits

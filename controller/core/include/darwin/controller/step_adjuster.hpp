@@ -59,7 +59,8 @@ struct StepAdjusterParams {
   // The share of the supervisory term u_s (fuzzy+step) kept while recovering(): the walk loop's.
   double supervisor_share = 1.0;
   // Shorter single support: while the foot in flight is the target and the landing the push asks
-  // for lies more than hasten_trigger beyond what the limits allow (outward past max_outward, or
+  // for lies more than hasten_trigger beyond what the limits allow, in any direction (outward past
+  // max_outward; fore-aft, whose limits are 0 by default, so a fore-aft error counts too; or
   // towards the stance side, where the feet would collide), its touch-down comes earlier by
   // hasten_rate s per s, by at most max_hasten and never below min_single_support, so that the next
   // step (the other foot, which can step that way) comes sooner. max_hasten 0 disables it.
