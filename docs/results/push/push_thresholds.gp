@@ -175,7 +175,7 @@ $d3_3 << EOD
 8 1
 EOD
 set terminal pngcairo size 1200,900 font "sans,10"
-set output "/root/exp/s5/push-full/push_thresholds.png"
+set output "docs/results/push/push_thresholds.png"
 set grid
 set key top left
 set multiplot layout 2,2 title "Largest push survived (0.1 s at the trunk, walking 0.1,0,0 m/s,m/s,rad/s; bisection to 5 %)"
