@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
 #include "darwin/controller/footstep_planner.hpp"
 
@@ -248,13 +249,18 @@ TEST(FootstepPlanner, SampleTimeline) {
   EXPECT_TRUE(pl.sample(P.plan_ahead + 10).beyond_plan);
 }
 
-TEST(FootstepPlanner, RetargetMovesALandingInFlightAndTheWalkGoesOnFromThere) {
-  auto pl = make();
+// Walking 0.1 m/s, updated to mid-swing of the second step: that step (as planned) and the time.
+std::pair<Footstep, double> mid_second_swing(FootstepPlanner& pl) {
   pl.update(0.0, {0.1, 0, 0, true});
-  // Mid-swing of the second step.
   const Footstep second = pl.steps()[1];
   const double now = 0.5 * (second.t_liftoff + second.t_touchdown);
   pl.update(now, {0.1, 0, 0, true});
+  return {second, now};
+}
+
+TEST(FootstepPlanner, RetargetMovesALandingInFlightAndTheWalkGoesOnFromThere) {
+  auto pl = make();
+  const auto [second, now] = mid_second_swing(pl);
   const std::vector<Footstep> before = pl.steps();
   const Eigen::Vector2d moved(second.to.x + 0.02, second.to.y + 0.03 * (second.swing == Foot::Left ? 1 : -1));
   ASSERT_TRUE(pl.retarget(now, second.index, moved));
@@ -280,10 +286,7 @@ TEST(FootstepPlanner, RetargetMovesALandingInFlightAndTheWalkGoesOnFromThere) {
 
 TEST(FootstepPlanner, HastenLandsTheStepInFlightSoonerAndTheWalkGoesOnFromItsNewEnd) {
   auto pl = make();
-  pl.update(0.0, {0.1, 0, 0, true});
-  const Footstep second = pl.steps()[1];
-  const double now = 0.5 * (second.t_liftoff + second.t_touchdown);
-  pl.update(now, {0.1, 0, 0, true});
+  const auto [second, now] = mid_second_swing(pl);
   const std::vector<Footstep> before = pl.steps();
   const double sooner = second.t_touchdown - 0.05;
   ASSERT_TRUE(pl.hasten(now, second.index, sooner));

@@ -28,6 +28,15 @@ const Footstep* in_flight(const FootstepPlanner& pl, double now) {
   return nullptr;
 }
 
+// The pattern generator with darwin-walk's gait.
+PatternGeneratorParams darwin_walk_gait() {
+  PatternGeneratorParams gp;
+  gp.planner.timing.single_support = 0.4;
+  gp.planner.timing.double_support = 0.1;
+  gp.swing.lift_height = 0.02;
+  return gp;
+}
+
 TEST(StepAdjuster, BelowTheTriggerNothingMoves) {
   auto adj = StepAdjuster::create({});
   ASSERT_TRUE(adj);
@@ -212,10 +221,7 @@ TEST(StepAdjuster, ASteadyOffsetIsNotAPush) {
 }
 
 TEST(StepAdjuster, ALandingMovedToTheLimitsIsReachableByTheLegs) {
-  PatternGeneratorParams gp;
-  gp.planner.timing.single_support = 0.4;  // darwin-walk's timing
-  gp.planner.timing.double_support = 0.1;
-  gp.swing.lift_height = 0.02;
+  const PatternGeneratorParams gp = darwin_walk_gait();
   auto wpg = WalkingPatternGenerator::create(gp);
   ASSERT_TRUE(wpg);
   wpg->reset();
@@ -242,17 +248,10 @@ TEST(StepAdjuster, ALandingMovedToTheLimitsIsReachableByTheLegs) {
   EXPECT_GT(moved, 50);
 }
 
-// Standing (no walk): past the trigger the adjuster asks once for a step out with the foot on the
-// capture point's side, and then moves that step's landing towards the error within the standing
-// limits (fore-aft too); the pattern generator takes the step, closes the feet and stands again
-// with IK holding all along. Below the trigger, or with step_out off, nothing moves.
 // A touch-down brought forward a little per tick (what the adjuster asks): the pattern generator
 // lands the foot sooner, its swing foot moves on without a jump, and the legs stay solvable.
 TEST(StepAdjuster, AHastenedLandingKeepsTheSwingFootContinuousAndTheLegsSolvable) {
-  PatternGeneratorParams gp;
-  gp.planner.timing.single_support = 0.4;  // darwin-walk's timing
-  gp.planner.timing.double_support = 0.1;
-  gp.swing.lift_height = 0.02;
+  const PatternGeneratorParams gp = darwin_walk_gait();
   auto nominal = WalkingPatternGenerator::create(gp);
   auto hastened = WalkingPatternGenerator::create(gp);
   ASSERT_TRUE(nominal && hastened);
@@ -298,6 +297,10 @@ TEST(StepAdjuster, AHastenedLandingKeepsTheSwingFootContinuousAndTheLegsSolvable
   EXPECT_LT(max_jump_hastened, 2.0 * max_jump_nominal) << "no jump: " << max_jump_hastened << " m in a tick";
 }
 
+// Standing (no walk): past the trigger the adjuster asks once for a step out with the foot on the
+// capture point's side, and then moves that step's landing towards the error within the standing
+// limits (fore-aft too); the pattern generator takes the step, closes the feet and stands again
+// with IK holding all along. Below the trigger, or with step_out off, nothing moves.
 TEST(StepAdjuster, StandingPastTheTriggerStepsOutWithTheFootOnThePushSideAndStandsAgain) {
   PatternGeneratorParams gp;
   gp.planner.timing.single_support = 0.4;
