@@ -200,8 +200,12 @@ void FootstepPlanner::extend(double now) {
   }
 }
 
+std::vector<Footstep>::iterator FootstepPlanner::step_with(int index) {
+  return std::find_if(steps_.begin(), steps_.end(), [index](const Footstep& s) { return s.index == index; });
+}
+
 bool FootstepPlanner::retarget(double now, int index, const Eigen::Vector2d& to) {
-  const auto it = std::find_if(steps_.begin(), steps_.end(), [index](const Footstep& s) { return s.index == index; });
+  const auto it = step_with(index);
   if (it == steps_.end() || now >= it->t_touchdown) return false;
   if (it->to.x == to.x() && it->to.y == to.y()) return true;
   it->to.x = to.x(), it->to.y = to.y();
@@ -213,7 +217,7 @@ bool FootstepPlanner::retarget(double now, int index, const Eigen::Vector2d& to)
 }
 
 bool FootstepPlanner::hasten(double now, int index, double t_touchdown) {
-  const auto it = std::find_if(steps_.begin(), steps_.end(), [index](const Footstep& s) { return s.index == index; });
+  const auto it = step_with(index);
   if (it == steps_.end() || now < it->t_liftoff || now >= it->t_touchdown) return false;
   if (!std::isfinite(t_touchdown) || t_touchdown <= now || t_touchdown >= it->t_touchdown) return false;
   const double shift = t_touchdown - it->t_touchdown;  // < 0

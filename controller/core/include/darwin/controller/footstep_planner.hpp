@@ -164,6 +164,7 @@ class FootstepPlanner {
                      const Foot* forced_swing, double shift_duration, bool in_place = false) const;
   CommandStatus evaluate(const WalkCommand& c) const;
   void replan(double now);
+  std::vector<Footstep>::iterator step_with(int index);  // steps_.end() when there is none
   // Appends steps after the last one as the command asks (a closing step, or steps to plan_ahead).
   void extend(double now);
 
