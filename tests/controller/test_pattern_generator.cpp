@@ -258,10 +258,12 @@ TEST(PatternGeneratorZmpCorrection, SettingsAreChecked) {
   EXPECT_TRUE(WalkingPatternGenerator::create(p));
 }
 
-// Standing still the correction settles to a constant: the static multibody ZMP is the mass model's
-// COM (arms and head as held), so the plan's COM moves by that COM's offset from the reference.
-// (The mass model's COM then follows only ~75 % of the way: the legs stay with the feet.)
-TEST(PatternGeneratorZmpCorrection, StandingStillTheCorrectionSettlesToAConstant) {
+// Standing still the correction is a constant from the first tick (reset() settles it): the static
+// multibody ZMP is the mass model's COM (arms and head as held), so the plan's COM is moved by that
+// COM's offset from the reference. (The mass model's COM then follows only ~75 % of the way: the legs
+// stay with the feet.) Without the settling the torso would creep by that offset over the first
+// seconds, away from the standing pose darwin-walk's start-up glides to.
+TEST(PatternGeneratorZmpCorrection, StandingStillTheCorrectionIsConstantFromTheFirstTick) {
   PatternGeneratorParams plain, corrected;
   plain.upper_body[0] = -0.8, plain.upper_body[1] = 0.8;  // shoulders back, as darwin-walk holds them
   corrected = plain;
@@ -272,8 +274,8 @@ TEST(PatternGeneratorZmpCorrection, StandingStillTheCorrectionSettlesToAConstant
     const TickOutput oa = a.tick({}), ob = b.tick({});
     ASSERT_EQ(ob.status, TickStatus::Ok);
     const Eigen::Vector3d shift = ob.com - oa.com;
-    if (k == 300) first = shift;
-    if (k > 300) EXPECT_LT((shift - first).norm(), 1e-6) << "tick " << k;
+    if (k == 0) first = shift;
+    EXPECT_LT((shift - first).norm(), 1e-6) << "tick " << k;
     if (k == 399) {
       const Eigen::Vector2d off =
           oa.zmp_reference - (oa.torso * body_com(plain.body, with_legs(plain.upper_body, oa.servo_angles))).head<2>();
@@ -283,6 +285,27 @@ TEST(PatternGeneratorZmpCorrection, StandingStillTheCorrectionSettlesToAConstant
       EXPECT_LT((shift.head<2>() - off).norm(), 0.5e-3);
     }
   }
+}
+
+// A walk with the correction ends in the standing pose it began in: the legs after walking 3 s
+// forward and stopping are the first tick's (the correction settles to the same constant wherever
+// the robot stands).
+TEST(PatternGeneratorZmpCorrection, AWalkEndsInTheStandingPoseItBeganIn) {
+  PatternGeneratorParams p;
+  p.upper_body[0] = -0.8, p.upper_body[1] = 0.8;
+  p.zmp_correction = PatternGeneratorParams::ZmpCorrection::Multibody;
+  auto g = make(p);
+  const TickOutput first = make(p).tick({});  // an identical generator's first tick
+  WalkCommand cmd;
+  cmd.walk = true, cmd.vx = 0.05;
+  const Stats s = run(g, cmd, 3.0, 8.0);
+  ASSERT_EQ(s.ik_failures, 0);
+  ASSERT_EQ(s.last.phase, GaitPhase::Standing);
+  EXPECT_GT(s.last.torso.translation().x() - first.torso.translation().x(), 0.1) << "it walked";
+  double worst = 0;
+  for (int j = 0; j < kLegJointCount; ++j)
+    worst = std::max({worst, std::abs(s.last.left_leg[j] - first.left_leg[j]), std::abs(s.last.right_leg[j] - first.right_leg[j])});
+  EXPECT_LT(worst, 1e-4) << "rad: the legs stand as they did before the walk";
 }
 
 TEST(PatternGeneratorComModel, LinksSettingsAreChecked) {

@@ -161,6 +161,27 @@ void WalkingPatternGenerator::reset(const Pose2D& w) {
                                         params_.leg, &limits_);
   last_left_ = l.q;
   last_right_ = r.q;
+  if (params_.zmp_correction == PatternGeneratorParams::ZmpCorrection::Multibody) settle_correction();
+}
+
+void WalkingPatternGenerator::settle_correction() {
+  // Standing, the correction's reference does not change; the correction would settle on it over the
+  // first seconds, moving a torso that stands still by the lumped-vs-link COM offset. Settle it now,
+  // so that the standing pose of the first tick (what the start-up glides to) is the one every walk
+  // ends in. Linear and stable, so this converges; the cap only bounds the work.
+  const double T = period();
+  sample_zmp_reference(planner_, params_.zmp, 0.0, T, ref_x_, ref_y_);
+  multibody_correction_reference(0.0, axis_x_, axis_y_);
+  constexpr int kMaxTicks = 5000;
+  constexpr double kSettled = 1e-10;  // m, m/s, m/s^2 and summed m per tick
+  for (int k = 0; k < kMaxTicks; ++k) {
+    const PreviewAxisState bx = correction_x_, by = correction_y_;
+    preview_.step(correction_x_, correction_ref_x_);
+    preview_.step(correction_y_, correction_ref_y_);
+    const double change = (correction_x_.x - bx.x).lpNorm<Eigen::Infinity>() + (correction_y_.x - by.x).lpNorm<Eigen::Infinity>() +
+                          std::abs(correction_x_.error_sum - bx.error_sum) + std::abs(correction_y_.error_sum - by.error_sum);
+    if (change < kSettled) break;
+  }
 }
 
 bool WalkingPatternGenerator::landing_reachable(const StepRetarget& r) const {

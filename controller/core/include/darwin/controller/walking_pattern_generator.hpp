@@ -165,6 +165,7 @@ class WalkingPatternGenerator {
   // ZmpCorrection::Multibody: fills correction_ref_x_/y_ with p_ref - multibody ZMP along the plan rolled
   // ahead from the cart-table states x, y (this tick's, before their step) from time t.
   void multibody_correction_reference(double t, const PreviewAxisState& x, const PreviewAxisState& y);
+  void settle_correction();  // reset(): the correction settled on the standing reference
 
   PatternGeneratorParams params_;
   PreviewController preview_;
