@@ -26,10 +26,10 @@ step:                   # footstep planner (paper 2.1) and swing foot (2.3)
 zmp:
   delta: 0.0            # lateral compensation δ, inward > 0 (m)
   transition: linear    # ZMP transfer in double support: linear or smooth
-  correction: none      # multibody: Kajita's second preview stage. The COM is moved until the multibody ZMP
+  correction: multibody # none, or multibody: Kajita's second preview stage. The COM is moved until the multibody ZMP
                         # of the planned motion (link masses, legs by IK, arms and head as held) is on the
                         # reference, over multibody_horizon ahead; needs body.com_model lumped
-  multibody_horizon: 0.8  # s, <= preview.horizon
+  multibody_horizon: 0.4  # s, <= preview.horizon (0.8 tracks worse on the robot: docs/results.md)
 
 body:
   com_offset: [-0.016, 0.0, -0.123]  # whole-body COM in the torso frame (m)
@@ -78,15 +78,18 @@ swing_feedback:
 
 # balance.mode, what closes the balance loop (--balance overrides it):
 #   preview: preview control alone (u_s = 0, no IMU joint feedback), the paper's baseline;
-#   gyro:    u_s = 0 plus the IMU joint feedback below (the default);
-#   fuzzy:   u_s from the supervisory fuzzy controller (fuzzy:, eq. 12) on the state estimate; no IMU joint feedback;
-#   lqr:     u_s = K X, the fuzzy supervisor's crisp LQR gain alone; no IMU joint feedback.
+#   gyro:    u_s = 0 plus the IMU joint feedback below;
+#   fuzzy:   u_s from the supervisory fuzzy controller (fuzzy:, eq. 12) on the state estimate, plus the
+#            IMU joint feedback while joint_feedback_everywhere;
+#   lqr:     u_s = K X, the fuzzy supervisor's crisp LQR gain alone, plus that joint feedback likewise
+#            (the default: of the four it tracks best, 18.2 mm, and its pushes are level with fuzzy's
+#            or better; docs/results.md).
 #   gyro+step, fuzzy+step: gyro or fuzzy plus recovery steps (step_adjust: below).
-# IMU balance feedback (gyro mode only): joint offset = angle_gain * (tilt - planned tilt) + rate_gain * trunk rate, per
+# IMU balance feedback (gyro modes, and fuzzy / lqr while joint_feedback_everywhere): joint offset = angle_gain * (tilt - planned tilt) + rate_gain * trunk rate, per
 # joint as [angle_gain, rate_gain] (rad/rad, rad/(rad/s)); roll feeds hip/ankle roll, pitch feeds hip
 # pitch/knee/ankle pitch; positive gains oppose the motion (ROBOTIS gyro balance, in SI units).
 balance:
-  mode: gyro
+  mode: lqr
   hip_roll: [0.0, 0.1]
   ankle_roll: [0.0, 0.1]
   hip_pitch: [0.0, 0.0]
@@ -100,8 +103,8 @@ balance:
   max_offset_deg: 8.6   # clamp per joint
   stance_only: false    # true: roll terms weighted by each foot's load share
   # The joint feedback above in the fuzzy and lqr modes too (the supervisor on top of the
-  # stabiliser); preview never has it, the gyro modes always.
-  joint_feedback_everywhere: false
+  # stabiliser); preview never has it, the gyro modes always. false: u_s alone, as the paper has it.
+  joint_feedback_everywhere: true
 
 # Supervisory fuzzy controller (paper eq. 12; core/fuzzy_supervisor.hpp), balance.mode fuzzy / lqr.
 # Inputs: trunk acceleration a_x, a_y (m/s^2, walk frame, gravity removed); per axis the COM error
@@ -120,8 +123,8 @@ fuzzy:
     sigma: [1.5, 1.5, 1.5]
   rule_scale:                   # rows a_x negative/zero/positive, columns a_y negative/zero/positive
     - [1.5, 1.0, 1.5]           # each >= 0; a scale > 0 must keep scale * K stabilising (~0.27..10.5)
-    - [1.0, 0.5, 1.0]           # half gain in normal walking
-    - [1.5, 1.0, 1.5]
+    - [1.0, 1.0, 1.0]           # K in normal walking (0.5 there tracks 22.2 against 19.6 mm)
+    - [1.5, 1.0, 1.5]           # 1.5 K when both axes are outer
   q: [1.0, 0.0, 0.0]            # LQR weights on the error [position, velocity, acceleration]; q[0] > 0
   r: 1.0e-6                     # weight on the correction jerk; gives K = [904.8, 185.6, 19.04]
 

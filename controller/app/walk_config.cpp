@@ -20,7 +20,17 @@ WalkConfig::WalkConfig() {
   g.planner.timing.double_support = 0.1;
   g.swing.lift_height = 0.02;
   g.swing.alpha = 0.5;
+  // Slower landings track a little better forward (0.03: 17.8 mm) but a 20 s sideways walk turns by
+  // 0.5 rad at 0.03, and at 0.09-0.1 preview-mode feet land 30 ms early (docs/results.md).
   g.swing.landing_speed = 0.125;
+  // Kajita's second preview stage over 0.4 s: with the joint feedback everywhere, undisturbed
+  // foot-relative tracking 24.1 -> 18.2 mm in lqr mode, 24.9 -> 19.6 in fuzzy (docs/results.md).
+  g.zmp_correction = PatternGeneratorParams::ZmpCorrection::Multibody;
+  g.multibody_horizon = 0.4;
+  // The crisp LQR gain K wherever one axis is in walking's range, 1.5 K when both are outer. The core
+  // library's half gain for (zero, zero) tracks worse on the robot (22.2 against 19.6 mm; K
+  // everywhere, which is the lqr mode, 18.2; docs/results.md).
+  fuzzy.rule_scale = {{{1.5, 1.0, 1.5}, {1.0, 1.0, 1.0}, {1.5, 1.0, 1.5}}};
   g.planner.limits.max_lateral = 0.06;
   leg_p_gain = 64;
   balance.hip_roll = {0.0, 0.1};

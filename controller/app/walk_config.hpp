@@ -21,9 +21,11 @@ namespace darwin::controller::app {
 
 // What closes the balance loop (balance.mode, --balance):
 //   preview: the preview controller alone, u_s = 0, no IMU joint feedback (the paper's baseline);
-//   gyro:    u_s = 0 plus the IMU rate/tilt joint feedback of `balance` (the default);
-//   fuzzy:   u_s = sum w_j G_j X from the state estimator (eq. 12), no IMU joint feedback;
-//   lqr:     u_s = K X with the crisp LQR gain of the fuzzy supervisor, no IMU joint feedback.
+//   gyro:    u_s = 0 plus the IMU rate/tilt joint feedback of `balance`;
+//   fuzzy:   u_s = sum w_j G_j X from the state estimator (eq. 12), plus that joint feedback while
+//            balance_joint_feedback_everywhere;
+//   lqr:     u_s = K X with the crisp LQR gain of the fuzzy supervisor, plus the joint feedback likewise
+//            (the default: the best tracking measured, pushes level with fuzzy's; docs/results.md).
 //   gyro+step, fuzzy+step: gyro or fuzzy plus recovery steps (core/step_adjuster.hpp): a push that
 //            moves the capture point past `step_adjust.trigger` moves the next landing.
 enum class BalanceMode { Preview, Gyro, Fuzzy, Lqr, GyroStep, FuzzyStep };
@@ -61,11 +63,11 @@ struct WalkConfig {
   double no_load_speed = 5.76;      // rad/s, MX-28 at 12 V (data sheet: 55 rpm)
   // Swing foot re-targeted from the measured legs (core/swing_feedback.hpp).
   SwingFeedbackParams swing_feedback{1.0, 1.0, 0.0};
-  BalanceMode balance_mode = BalanceMode::Gyro;  // balance.mode; --balance overrides it
+  BalanceMode balance_mode = BalanceMode::Lqr;  // balance.mode; --balance overrides it
   BalanceParams balance;            // IMU tilt/rate feedback on the leg goals (core/balance.hpp), gyro modes
   // balance.joint_feedback_everywhere: the fuzzy and lqr modes add that joint feedback too (the
-  // supervisor on top of the stabiliser); preview never has it.
-  bool balance_joint_feedback_everywhere = false;
+  // supervisor on top of the stabiliser); preview never has it. false: u_s alone, as in the paper.
+  bool balance_joint_feedback_everywhere = true;
   StepAdjusterParams step_adjust;   // recovery steps (core/step_adjuster.hpp), modes gyro+step and fuzzy+step
   // Supervisory fuzzy controller (core/fuzzy_supervisor.hpp); its model (T, z_c) follows `period`
   // and `com_height`. Used in balance modes fuzzy (the rule blend) and lqr (its crisp gain).

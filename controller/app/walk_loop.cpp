@@ -149,6 +149,8 @@ std::vector<std::string> WalkLoop::log_columns() {
   for (const char* c : {"cp_err_x", "cp_err_y", "step_offset_x", "step_offset_y", "step_target", "steps_adjusted", "step_outs",
                         "step_hasten", "steps_hastened"})
     columns.push_back(c);
+  // The cart-table plan's COM (walk frame): com_ref without the multibody correction (zmp.correction).
+  for (const char* c : {"com_cart_x", "com_cart_y"}) columns.push_back(c);
   return columns;
 }
 
@@ -319,6 +321,7 @@ void WalkLoop::fill_row(double t, double t_run, const WalkCommand& command, cons
   row_.insert(row_.end(), {sa.error.x(), sa.error.y(), sa.offset.x(), sa.offset.y(), static_cast<double>(sa.target_index),
                            static_cast<double>(sa.adjusted_steps), static_cast<double>(sa.step_outs), sa.hasten,
                            static_cast<double>(sa.hastened_steps)});
+  row_.insert(row_.end(), {out.cart_table_com.x(), out.cart_table_com.y()});
   row_pending_ = true;
 }
 

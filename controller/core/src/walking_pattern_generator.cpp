@@ -295,6 +295,7 @@ TickOutput WalkingPatternGenerator::tick(const TickInput& in) {
   const bool correcting = params_.zmp_correction == PatternGeneratorParams::ZmpCorrection::Multibody;
   if (correcting) multibody_correction_reference(t, axis_x_, axis_y_);
   Eigen::Vector3d x = axis_x_.x, y = axis_y_.x;
+  out.cart_table_com = {x(0), y(0)};
   const auto sx = preview_.step(axis_x_, ref_x_, in.u_s.x());
   const auto sy = preview_.step(axis_y_, ref_y_, in.u_s.y());
   // ref buffers are sized N + 1 (or more) at construction, so both steps always succeed.

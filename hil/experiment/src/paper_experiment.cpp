@@ -262,6 +262,9 @@ PaperExperimentResult run_paper_experiment(const PaperExperimentConfig& c, const
     else if (!std::isfinite(zc) || !std::isfinite(g)) fig.error = "no z_c / g from the preview gains (Fig. 5 failed)";
     else {
       const auto& ctl = undisturbed[0].controller;
+      // The cart-table plan: com_cart (without the multibody correction) where the log has it.
+      const bool cart = ctl.has("com_cart_x") && ctl.has("com_cart_y");
+      const std::string com_x = cart ? "com_cart_x" : "com_ref_x", com_y = cart ? "com_cart_y" : "com_ref_y";
       const auto &tr = ctl.col("t_run"), &phase = ctl.col("phase");
       const double T = tr.size() > 1 ? tr[1] - tr[0] : 0.01;
       std::vector<double> t, rx, ry, zx, zy, cx, cy;
@@ -275,8 +278,8 @@ PaperExperimentResult run_paper_experiment(const PaperExperimentConfig& c, const
         };
         t.push_back(tr[k]);
         rx.push_back(ctl.col("zmp_ref_x")[k]), ry.push_back(ctl.col("zmp_ref_y")[k]);
-        zx.push_back(model_zmp("com_ref_x")), zy.push_back(model_zmp("com_ref_y"));
-        cx.push_back(ctl.col("com_ref_x")[k]), cy.push_back(ctl.col("com_ref_y")[k]);
+        zx.push_back(model_zmp(com_x)), zy.push_back(model_zmp(com_y));
+        cx.push_back(ctl.col(com_x)[k]), cy.push_back(ctl.col(com_y)[k]);
       }
       fig.title = "Fig. 6: cart-table model under preview control, " + c.walk_command + " m/s, no disturbance (z_c = " +
                   fmt(zc) + " m)";

@@ -269,7 +269,7 @@ TEST(WalkConfig, LandingKeysAreReadAndChecked) {
 
 TEST(WalkConfig, BalanceModeIsRead) {
   using darwin::controller::app::BalanceMode;
-  EXPECT_EQ(WalkConfig{}.balance_mode, BalanceMode::Gyro);
+  EXPECT_EQ(WalkConfig{}.balance_mode, BalanceMode::Lqr);
   for (const auto m : {BalanceMode::Preview, BalanceMode::Gyro, BalanceMode::Fuzzy, BalanceMode::Lqr}) {
     WalkConfig c;
     ASSERT_EQ(darwin::controller::app::load_walk_config(

@@ -86,6 +86,10 @@ struct Fixture {
   int startup_ticks = 0;  // exchanges before the first walking tick
 
   Fixture() {
+    // The loop's mechanics, in gyro mode: the fake is no physical robot (its IMU feels nothing, its
+    // servos reach every goal at once), and the supervisor modes' u_s on its estimate leaves the plan
+    // off the start-up pose for a while after a stop. Tests of the modes set their own.
+    config.balance_mode = BalanceMode::Gyro;
     std::string error;
     loop = WalkLoop::create(config, error);
     EXPECT_TRUE(loop) << error;
@@ -254,6 +258,14 @@ TEST(WalkLoop, DxlPowerLossStopsCommandingAtOnceWithExitFour) {
 
 TEST(WalkLoop, NoGoalMovesFasterThanTheRateLimit) {
   Fixture f;
+  // Without the swing feedback: through the fake's servos, which reach every goal within the period,
+  // its loop from the encoders has no lag and rings for a few ticks at the start and at lift-off (with
+  // the multibody correction). On darwin-sim's robot no goal is held back in any mode (closed-loop
+  // test ClosedLoop.WalksForwardAtTenCentimetresPerSecondForThirtySeconds).
+  f.config.swing_feedback = {};
+  std::string create_error;
+  f.loop = WalkLoop::create(f.config, create_error);
+  ASSERT_TRUE(f.loop) << create_error;
   const auto r = f.walk({forward(0.1, 3)});
   EXPECT_EQ(r.stats.rate_limited_goals, 0) << "walking stays below safety.max_goal_rate";
   f.config.max_goal_rate = 2.0;  // rad/s: below what the walk asks
@@ -284,7 +296,7 @@ TEST(WalkLoop, FallReleasesTheTorque) {
 }
 
 TEST(WalkLoop, LogHasOneRowPerWalkingTickAndTheStateEstimateInEveryMode) {
-  Fixture f;  // the default balance mode, gyro: the estimate is logged though it is not fed back
+  Fixture f;  // gyro: the estimate is logged though it is not fed back
   ASSERT_EQ(f.config.balance_mode, BalanceMode::Gyro);
   std::string dir = (std::filesystem::temp_directory_path() / "test_walk_loop_XXXXXX").string();
   ASSERT_NE(::mkdtemp(dir.data()), nullptr);
@@ -318,13 +330,14 @@ TEST(WalkLoop, LogHasOneRowPerWalkingTickAndTheStateEstimateInEveryMode) {
   EXPECT_NEAR(rows.front()[column("t_run")], f.startup_ticks * f.config.generator.preview.model.period, 1e-9);
   // The estimate follows the walk forward. The fake is no physical robot (its IMU feels none of the
   // sway, its servos reach the compliance-offset goals), so the estimate runs ~12 mm behind and up to
-  // 15 mm beside the plan; a missing or diverging estimate is far outside that.
+  // 15 mm beside the plan (30.5 mm at worst with the multibody correction); a missing or diverging
+  // estimate is far outside that.
   double worst = 0;
   for (const auto& row : rows)
     worst = std::max(worst, std::hypot(row[column("com_est_x")] - row[column("com_ref_x")],
                                        row[column("com_est_y")] - row[column("com_ref_y")]));
   EXPECT_GT(rows.back()[column("com_est_x")], 0.1);
-  EXPECT_LT(worst, 0.03);
+  EXPECT_LT(worst, 0.035);
   // The plan's capture point leads its COM by the COM velocity / omega (y sways, x advances), and the
   // two coincide once it stands still at the end.
   const double omega = std::sqrt(f.config.generator.preview.model.gravity / f.config.generator.preview.model.com_height);

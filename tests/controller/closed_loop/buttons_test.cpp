@@ -85,8 +85,9 @@ TEST(Buttons, StartWalksStartStopsModePicksTheBalanceModeAndTheLedsFollow) {
                     std::string(DARWIN_ASSETS_DIR) + "/scenarios/buttons.yaml"},
                    false);
     Process walk(DARWIN_WALK_EXE,
-                 {"--port", sim.link(), "--clock", "lockstep", "--timeout-margin-ms", "200", "--buttons", "--walk",
-                  "0.1,0,0@60", "--log", ctl_path.string()},
+                 // Starting in gyro, whatever the default: MODE steps through the list from there.
+                 {"--port", sim.link(), "--clock", "lockstep", "--timeout-margin-ms", "200", "--buttons", "--balance", "gyro",
+                  "--walk", "0.1,0,0@60", "--log", ctl_path.string()},
                  dir, "darwin-walk");
     // The scenario's third START (10.2 s) starts the second walk; SIGTERM (the service stopping) well
     // into it, at a time no button is pressed.

@@ -141,6 +141,10 @@ TEST(ClosedLoop, WalksForwardAtTenCentimetresPerSecondForThirtySeconds) {
   EXPECT_NEAR(p.forward, 3.0, 0.6);
   EXPECT_LT(std::abs(p.left), 0.6) << "drifted sideways";
   EXPECT_LT(std::abs(p.heading), 0.3) << "turned while walking straight";
+  EXPECT_NE(run.walk_stdout.find(", 0 rate-limited"), std::string::npos) << "goals held back by safety.max_goal_rate";
+  // Issue 9: the default (lqr, the multibody correction, the joint feedback everywhere) tracks the
+  // ZMP reference to within 20 mm RMS relative to the feet (17.9 mm; 24.4 before those defaults).
+  EXPECT_LT(darwin::experiment::foot_relative_tracking(run.truth, run.controller).rms_m, 0.020);
 }
 
 // ---- balance modes: forward 0.1 m/s for 10 s with each --balance ------------------------------
@@ -173,15 +177,20 @@ void walk_forward_with_balance(const std::string& mode, bool closes_loop) {
   EXPECT_FALSE(fell(run.truth));
   EXPECT_NEAR(progress(run.truth).forward, 1.0, 0.3);
   EXPECT_TRUE(finite) << "u_s not finite in the log";
-  if (closes_loop)
+  EXPECT_NE(run.walk_stdout.find(", 0 rate-limited"), std::string::npos) << "goals held back by safety.max_goal_rate";
+  if (closes_loop) {
     EXPECT_GT(u_rms, 0.0) << "u_s is zero: the loop is not closed";
-  else
+    // Issue 9's tracking target for the supervisor modes (fuzzy 19.4, lqr 19.5 mm over this walk).
+    EXPECT_LT(darwin::experiment::foot_relative_tracking(run.truth, run.controller).rms_m, 0.020);
+  } else {
     EXPECT_EQ(u_rms, 0.0) << "u_s must be zero without a supervisor";
+  }
 }
 
 }  // namespace
 
 TEST(ClosedLoop, BalancePreviewWalksForward) { walk_forward_with_balance("preview", false); }
+TEST(ClosedLoop, BalanceGyroWalksForward) { walk_forward_with_balance("gyro", false); }
 TEST(ClosedLoop, BalanceFuzzyWalksForward) { walk_forward_with_balance("fuzzy", true); }
 TEST(ClosedLoop, BalanceLqrWalksForward) { walk_forward_with_balance("lqr", true); }
 

@@ -52,7 +52,7 @@ void report(const char* what, const TouchdownTiming& t) {
 
 }  // namespace
 
-// The default configuration, in every balance mode (gyro is the default).
+// The default configuration, in every balance mode (lqr is the default).
 class LandingOnTime : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(LandingOnTime, SwingFeetLandWithinTwentyMillisecondsOfThePlanWalkingForward) {
@@ -78,7 +78,8 @@ INSTANTIATE_TEST_SUITE_P(ClosedLoop, LandingOnTime, ::testing::Values("gyro", "p
 
 TEST(ClosedLoop, WithoutTheLandingCorrectionsTheSwingFeetLandEarlyOnTheirHeels) {
   // The same walk with the swing foot descending to rest, no velocity lead and no swing feedback: the
-  // measurement above would fail it (it landed 50-60 ms early, the sole pitched about -3.6 deg).
+  // measurement above would fail it, on timing and on pitch (it landed 40-60 ms early, the sole pitched
+  // -1.7 deg with the multibody correction, -3.6 without).
   const auto run = walk_forward("uncorrected", 6, "gyro",
                                 "step: {landing_speed: 0.0}\ncompliance: {velocity_gain: 0.0}\n"
                                 "swing_feedback: {placement: 0.0, leveling: 0.0}\n");
@@ -88,5 +89,5 @@ TEST(ClosedLoop, WithoutTheLandingCorrectionsTheSwingFeetLandEarlyOnTheirHeels) 
   report("without the landing corrections", t);
   ASSERT_GE(t.count(), 9);
   EXPECT_LT(t.median_dt_s, -0.030);
-  EXPECT_LT(t.median_pitch_rad * kDeg, -2.0);
+  EXPECT_LT(t.median_pitch_rad * kDeg, -1.0 - 0.5);  // heel first, well past the on-time test's 1 deg
 }

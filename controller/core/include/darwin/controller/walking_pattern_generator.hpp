@@ -115,6 +115,9 @@ struct TickOutput {
   Support support = Support::Both;       // ZMP support the phase ends on
 
   Eigen::Vector3d com = Eigen::Vector3d::Zero();            // world; z = z_c
+  // The first preview stage's COM (world x, y): the cart-table plan, which is `com` without the
+  // multibody correction (zmp_correction); equal to com.head<2>() when there is none.
+  Eigen::Vector2d cart_table_com = Eigen::Vector2d::Zero();
   Eigen::Vector3d com_velocity = Eigen::Vector3d::Zero();
   Eigen::Vector3d com_acceleration = Eigen::Vector3d::Zero();
   Eigen::Vector2d com_jerk = Eigen::Vector2d::Zero();        // u(k) applied after this tick
