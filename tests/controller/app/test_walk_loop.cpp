@@ -90,11 +90,16 @@ struct Fixture {
     // servos reach every goal at once), and the supervisor modes' u_s on its estimate leaves the plan
     // off the start-up pose for a while after a stop. Tests of the modes set their own.
     config.balance_mode = BalanceMode::Gyro;
+    recreate();
+    const double T = config.generator.preview.model.period;
+    startup_ticks = static_cast<int>(std::ceil(config.startup_move_time / T) + std::ceil(config.startup_settle_time / T));
+  }
+  // A new loop from `config` (tests change it first); false, with the error reported, if it is refused.
+  bool recreate() {
     std::string error;
     loop = WalkLoop::create(config, error);
     EXPECT_TRUE(loop) << error;
-    const double T = config.generator.preview.model.period;
-    startup_ticks = static_cast<int>(std::ceil(config.startup_move_time / T) + std::ceil(config.startup_settle_time / T));
+    return loop != nullptr;
   }
   WalkResult walk(const std::vector<WalkSegment>& schedule, bool buttons = false) {
     WalkLoopOptions options;
@@ -263,14 +268,11 @@ TEST(WalkLoop, NoGoalMovesFasterThanTheRateLimit) {
   // the multibody correction). On darwin-sim's robot no goal is held back in any mode (closed-loop
   // test ClosedLoop.WalksForwardAtTenCentimetresPerSecondForThirtySeconds).
   f.config.swing_feedback = {};
-  std::string create_error;
-  f.loop = WalkLoop::create(f.config, create_error);
-  ASSERT_TRUE(f.loop) << create_error;
+  ASSERT_TRUE(f.recreate());
   const auto r = f.walk({forward(0.1, 3)});
   EXPECT_EQ(r.stats.rate_limited_goals, 0) << "walking stays below safety.max_goal_rate";
   f.config.max_goal_rate = 2.0;  // rad/s: below what the walk asks
-  std::string error;
-  f.loop = WalkLoop::create(f.config, error);
+  ASSERT_TRUE(f.recreate());
   f.robot.sent.clear();
   const auto slow = f.walk({forward(0.1, 3)});
   EXPECT_GT(slow.stats.rate_limited_goals, 0);
@@ -388,8 +390,7 @@ TEST(WalkLoop, ModeButtonChangesWhatTheLoopCommands) {
   auto run = [](bool press_mode) {
     Fixture f;
     f.config.buttons.modes = {BalanceMode::Gyro, BalanceMode::Preview};
-    std::string error;
-    f.loop = WalkLoop::create(f.config, error);
+    f.recreate();
     const int s = f.startup_ticks;
     f.robot.script = [&, s](int n, io::RobotState& state) {
       state.cm730_valid = true;
@@ -414,9 +415,7 @@ TEST(WalkLoop, JointFeedbackEverywhereAddsTheGyroFeedbackToTheSupervisorModesBut
     Fixture f;
     f.config.balance_mode = mode;
     f.config.balance_joint_feedback_everywhere = everywhere;
-    std::string error;
-    f.loop = WalkLoop::create(f.config, error);
-    EXPECT_TRUE(f.loop) << error;
+    f.recreate();
     const int s = f.startup_ticks;
     f.robot.script = [&, s](int n, io::RobotState& state) {
       state.cm730_valid = true;
